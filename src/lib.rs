@@ -1,0 +1,4 @@
+//! gaitforge: two-stage legged-locomotion RL on MuJoCo, trained on CPU.
+#![deny(unsafe_code)]
+
+pub mod mj;
