@@ -3,3 +3,4 @@
 
 pub mod mj;
 pub mod nn;
+pub mod rl;

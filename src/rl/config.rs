@@ -1,0 +1,228 @@
+//! PPO and actor-critic configuration. Defaults are rsl_rl / legged_gym's
+//! (`LeggedRobotCfgPPO`), see DESIGN.md section 7.
+
+use serde::{Deserialize, Serialize};
+
+use crate::nn::{Activation, AdamConfig};
+
+/// Learning-rate schedule.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LrSchedule {
+    /// Constant learning rate.
+    Fixed,
+    /// rsl_rl's adaptive rule, applied per minibatch: KL > 2 x desired: lr /= factor (floor
+    /// `lr_min`); 0 < KL < desired / 2: lr *= factor (cap `lr_max`).
+    Adaptive,
+}
+
+/// PPO hyperparameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Clip range epsilon of the probability ratio (and of the value change when the value loss
+    /// is clipped).
+    pub clip_param: f32,
+    /// Discount factor gamma.
+    pub gamma: f32,
+    /// GAE lambda.
+    pub lam: f32,
+    /// Initial (and, with the fixed schedule, constant) Adam learning rate.
+    pub learning_rate: f32,
+    /// Learning-rate schedule.
+    pub schedule: LrSchedule,
+    /// Target KL divergence of the adaptive schedule.
+    pub desired_kl: f32,
+    /// Lower bound of the adaptive learning rate.
+    pub lr_min: f32,
+    /// Upper bound of the adaptive learning rate.
+    pub lr_max: f32,
+    /// Multiplicative step of the adaptive learning rate.
+    pub lr_factor: f32,
+    /// Passes over the rollout per update.
+    pub num_learning_epochs: usize,
+    /// Minibatches per pass.
+    pub num_mini_batches: usize,
+    /// Environment steps per env per rollout.
+    pub num_steps_per_env: usize,
+    /// Weight of the value loss.
+    pub value_loss_coef: f32,
+    /// Clip the value loss (max of the clipped and unclipped squared errors).
+    pub use_clipped_value_loss: bool,
+    /// Weight of the entropy bonus.
+    pub entropy_coef: f32,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f32,
+    /// Normalize advantages over the whole rollout (mean 0, std 1).
+    pub normalize_advantage: bool,
+    /// Adam moments and epsilon.
+    pub adam: AdamConfig,
+    /// Fixed number of gradient shards per minibatch (the unit of parallel work; results are
+    /// identical for any thread count because shard gradients are summed in order).
+    pub grad_shards: usize,
+    /// Samples per tile: each shard runs forward and backward on tiles of this many samples,
+    /// sized so a tile's activations stay in L2 cache.
+    pub tile: usize,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            clip_param: 0.2,
+            gamma: 0.99,
+            lam: 0.95,
+            learning_rate: 1e-3,
+            schedule: LrSchedule::Adaptive,
+            desired_kl: 0.01,
+            lr_min: 1e-5,
+            lr_max: 1e-2,
+            lr_factor: 1.5,
+            num_learning_epochs: 5,
+            num_mini_batches: 4,
+            num_steps_per_env: 24,
+            value_loss_coef: 1.0,
+            use_clipped_value_loss: true,
+            entropy_coef: 0.01,
+            max_grad_norm: 1.0,
+            normalize_advantage: true,
+            adam: AdamConfig::default(),
+            grad_shards: 16,
+            tile: 256,
+        }
+    }
+}
+
+/// A contiguous block of observation features.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObsSlice {
+    /// First feature.
+    pub offset: usize,
+    /// Number of features.
+    pub len: usize,
+}
+
+impl ObsSlice {
+    /// One past the last feature.
+    pub fn end(&self) -> usize {
+        self.offset + self.len
+    }
+}
+
+/// One encoder of the stage-2 actor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EncoderConfig {
+    /// The observation features it reads.
+    pub input: ObsSlice,
+    /// Hidden widths.
+    pub hidden: Vec<usize>,
+    /// Latent size.
+    pub latent: usize,
+}
+
+/// The paper's stage-2 actor: terrain encoder g_e, privileged encoder g_p, and a low-level
+/// net on [l_e, l_p, proprioception + command].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EncodersConfig {
+    /// g_e: height scan i_e -> l_e.
+    pub terrain: EncoderConfig,
+    /// g_p: privileged state s_p -> l_p.
+    pub privileged: EncoderConfig,
+    /// Features passed straight to the low-level net (proprioception o_p and command).
+    pub proprio: ObsSlice,
+}
+
+impl Default for EncodersConfig {
+    /// The hexapod layout: o_p (60) + command (3) at 0..63, s_p (42) at 63..105, i_e (187) at
+    /// 105..292; g_e [256, 128] -> 16, g_p [64, 32] -> 8.
+    fn default() -> Self {
+        Self {
+            terrain: EncoderConfig {
+                input: ObsSlice {
+                    offset: 105,
+                    len: 187,
+                },
+                hidden: vec![256, 128],
+                latent: 16,
+            },
+            privileged: EncoderConfig {
+                input: ObsSlice { offset: 63, len: 42 },
+                hidden: vec![64, 32],
+                latent: 8,
+            },
+            proprio: ObsSlice { offset: 0, len: 63 },
+        }
+    }
+}
+
+/// Actor-critic networks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActorCriticConfig {
+    /// Hidden widths of the actor (the low-level net when `encoders` is set).
+    pub actor_hidden: Vec<usize>,
+    /// Hidden widths of the critic.
+    pub critic_hidden: Vec<usize>,
+    /// Hidden activation of every MLP.
+    pub activation: Activation,
+    /// Activation of the actor's output (the paper's stage-2 low-level net uses tanh).
+    pub actor_output_activation: Activation,
+    /// Initial standard deviation of the Gaussian policy (a state-independent parameter).
+    pub init_noise_std: f32,
+    /// Stage-2 encoders; absent for the stage-1 MLP actor.
+    pub encoders: Option<EncodersConfig>,
+    /// Seed of the parameter initialization.
+    pub seed: u64,
+}
+
+impl Default for ActorCriticConfig {
+    /// Stage 1: actor [128, 128, 64], critic [128, 256, 128], ELU.
+    fn default() -> Self {
+        Self {
+            actor_hidden: vec![128, 128, 64],
+            critic_hidden: vec![128, 256, 128],
+            activation: Activation::Elu,
+            actor_output_activation: Activation::Identity,
+            init_noise_std: 1.0,
+            encoders: None,
+            seed: 0,
+        }
+    }
+}
+
+impl ActorCriticConfig {
+    /// The paper's stage-2 teacher: encoders, low-level [256, 128, 64] with tanh output,
+    /// critic [512, 256, 128].
+    pub fn stage2() -> Self {
+        Self {
+            actor_hidden: vec![256, 128, 64],
+            critic_hidden: vec![512, 256, 128],
+            actor_output_activation: Activation::Tanh,
+            encoders: Some(EncodersConfig::default()),
+            ..Self::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_rsl_rl_and_unknown_keys_are_refused() {
+        let c: PpoConfig = serde_json::from_str("{}").unwrap();
+        assert_eq!(c, PpoConfig::default());
+        assert_eq!((c.clip_param, c.gamma, c.lam, c.learning_rate), (0.2, 0.99, 0.95, 1e-3));
+        assert_eq!((c.num_learning_epochs, c.num_mini_batches, c.num_steps_per_env), (5, 4, 24));
+        assert_eq!((c.value_loss_coef, c.entropy_coef, c.max_grad_norm, c.desired_kl), (1.0, 0.01, 1.0, 0.01));
+        let c: PpoConfig = serde_json::from_str(r#"{"gamma": 0.98, "schedule": "fixed"}"#).unwrap();
+        assert_eq!((c.gamma, c.schedule), (0.98, LrSchedule::Fixed));
+        let e = serde_json::from_str::<PpoConfig>(r#"{"gama": 0.98}"#).unwrap_err();
+        assert!(e.to_string().contains("gama"), "{e}");
+        let a: ActorCriticConfig = serde_json::from_str(r#"{"activation": "tanh"}"#).unwrap();
+        assert_eq!(a.activation, Activation::Tanh);
+        assert_eq!(a.init_noise_std, 1.0);
+    }
+}
