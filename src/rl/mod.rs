@@ -2,6 +2,7 @@
 //! modules.
 
 pub mod actor_critic;
+pub mod amp;
 pub mod bench;
 pub mod config;
 pub mod gae;
