@@ -116,6 +116,13 @@ impl LstmTape {
         &mut self.dh[..n]
     }
 
+    /// Top-layer outputs and the buffer of their gradients, together.
+    pub fn output_and_grad_mut(&mut self) -> (&[f32], &mut [f32]) {
+        let n = self.hidden * self.steps * self.batch;
+        let l = self.layers.len() - 1;
+        (&self.layers[l].h[..n], &mut self.dh[..n])
+    }
+
     /// Copies the final states (h_T, c_T) of every layer into `h` and `c`
     /// (`[layers x H x batch]`), to start the next segment from.
     pub fn final_state(&self, h: &mut [f32], c: &mut [f32]) {

@@ -52,6 +52,7 @@ pub fn learner_bench(preset: &str, threads: usize) -> anyhow::Result<Value> {
             "stage1" => bench_ppo(ActorCriticConfig::default(), 66)?,
             "stage2" => bench_ppo(ActorCriticConfig::stage2(), 292)?,
             "amp" => super::amp::bench::bench_discriminator()?,
+            "student" => super::student::bench::bench_student()?,
             other => bail!("bench learner: unknown preset `{other}` (stage1, stage2, amp, student)"),
         };
         let obj = v.as_object_mut().expect("bench record is an object");

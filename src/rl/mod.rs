@@ -9,6 +9,7 @@ pub mod gae;
 pub mod ppo;
 pub mod ppo_loss;
 pub mod storage;
+pub mod student;
 
 pub use actor_critic::{ActWorkspace, ActorCritic, PolicyOutput};
 pub use config::{ActorCriticConfig, EncodersConfig, LrSchedule, ObsSlice, PpoConfig};
