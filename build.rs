@@ -23,11 +23,7 @@ fn main() {
     };
     let lib_dir = match library_dir(&dir) {
         Some(lib_dir) => lib_dir,
-        None => fail(&format!(
-            "{} has no {}",
-            dir.display(),
-            library_file_name()
-        )),
+        None => fail(&format!("{} has no {}", dir.display(), library_file_name())),
     };
     if let Err(why) = check_header_version(&dir) {
         fail(&why);
@@ -145,11 +141,16 @@ fn download_wheel() -> Result<PathBuf, String> {
         .map_err(|e| format!("cannot list {}: {e}", wheels.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .find(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with(&format!("mujoco-{MUJOCO_VERSION}-")) && n.ends_with(".whl"))
+            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
+                n.starts_with(&format!("mujoco-{MUJOCO_VERSION}-")) && n.ends_with(".whl")
+            })
         })
-        .ok_or_else(|| format!("pip left no mujoco-{MUJOCO_VERSION} wheel in {}", wheels.display()))?;
+        .ok_or_else(|| {
+            format!(
+                "pip left no mujoco-{MUJOCO_VERSION} wheel in {}",
+                wheels.display()
+            )
+        })?;
     unpack(&wheel, &cache)?;
     Ok(dir)
 }
@@ -157,9 +158,10 @@ fn download_wheel() -> Result<PathBuf, String> {
 /// Unpacks the library and headers only, into a temporary folder renamed into place, so an
 /// interrupted build never leaves a half-unpacked cache.
 fn unpack(wheel: &Path, cache: &Path) -> Result<(), String> {
-    let file = std::fs::File::open(wheel).map_err(|e| format!("cannot open {}: {e}", wheel.display()))?;
-    let mut archive =
-        zip::ZipArchive::new(file).map_err(|e| format!("{} is not a wheel: {e}", wheel.display()))?;
+    let file =
+        std::fs::File::open(wheel).map_err(|e| format!("cannot open {}: {e}", wheel.display()))?;
+    let mut archive = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{} is not a wheel: {e}", wheel.display()))?;
     let staging = cache.join("staging");
     let _ = std::fs::remove_dir_all(&staging);
     let wanted_lib = format!("mujoco/{}", library_file_name());
@@ -181,8 +183,8 @@ fn unpack(wheel: &Path, cache: &Path) -> Result<(), String> {
         let path = staging.join(relative);
         std::fs::create_dir_all(path.parent().expect("entry has a parent"))
             .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-        let mut out =
-            std::fs::File::create(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let mut out = std::fs::File::create(&path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         std::io::copy(&mut entry, &mut out).map_err(|e| format!("cannot unpack {name}: {e}"))?;
     }
     let dir = cache.join("mujoco");
@@ -228,7 +230,7 @@ fn regenerate_bindings(dir: &Path) {
         .allowlist_var("mj.*")
         .blocklist_function("mjr_.*|mjui_.*|mjv_.*")
         .default_enum_style(bindgen::EnumVariation::Consts)
-        .derive_default(true)
+        .derive_default(false)
         .layout_tests(false)
         .generate_comments(false)
         .generate()

@@ -1,4 +1,13 @@
 //! gaitforge: two-stage legged-locomotion RL on MuJoCo, trained on CPU.
+//!
+//! Stage 1 teaches a natural gait on flat ground (PPO with gait rewards); its rollouts become
+//! an experience dataset; stage 2 crosses rough terrain with PPO plus an adversarial motion
+//! prior that keeps the gait; a proprioceptive LSTM student is distilled from the teacher.
 #![deny(unsafe_code)]
 
+pub mod bench;
+pub mod cli;
+pub mod control;
+pub mod math;
 pub mod mj;
+pub mod robot;

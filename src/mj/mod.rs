@@ -1,5 +1,24 @@
 //! Safe MuJoCo bindings: the only module with `unsafe`.
+//!
+//! One [`Model`] is shared read-only by every env (`&Model` is `Sync`); each env owns one
+//! [`Data`]. Every unsafe block carries a `// SAFETY:` comment.
 #![allow(unsafe_code)]
 
-#[allow(non_upper_case_globals, non_camel_case_types, non_snake_case, dead_code, clippy::all)]
+mod data;
+mod error;
+mod model;
+#[allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    dead_code,
+    unsafe_op_in_unsafe_fn,
+    clippy::all
+)]
 pub mod sys;
+mod version;
+
+pub use data::{Contact, Data, StateSpec, Warning};
+pub use error::MjError;
+pub use model::{Hfield, JointKind, Model, ObjKind, global_warning_count};
+pub use version::{HEADER_VERSION, check_version, linked_version, linked_version_string};

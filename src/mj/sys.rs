@@ -478,15 +478,6 @@ pub struct mjLogMessage_ {
     pub line: ::std::os::raw::c_int,
     pub timestamp: mjtBool,
 }
-impl Default for mjLogMessage_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjLogMessage = mjLogMessage_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -496,19 +487,10 @@ pub struct mjLogConfig_ {
     pub logfile: [::std::os::raw::c_char; 1024usize],
     pub topics: ::std::os::raw::c_int,
 }
-impl Default for mjLogConfig_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjLogConfig = mjLogConfig_;
 pub type mjfLogHandler = ::std::option::Option<unsafe extern "C" fn(arg1: *const mjLogMessage)>;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjLROpt_ {
     pub mode: ::std::os::raw::c_int,
     pub useexisting: ::std::os::raw::c_int,
@@ -527,33 +509,15 @@ pub type mjLROpt = mjLROpt_;
 pub struct mjCache_ {
     pub impl_: *mut ::std::os::raw::c_void,
 }
-impl Default for mjCache_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjCache = mjCache_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
 pub struct mjVFS_ {
     pub impl_: *mut ::std::os::raw::c_void,
 }
-impl Default for mjVFS_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjVFS = mjVFS_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjOption_ {
     pub timestep: mjtNum,
     pub impratio: mjtNum,
@@ -587,7 +551,7 @@ pub struct mjOption_ {
 }
 pub type mjOption = mjOption_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual_ {
     pub global: mjVisual___bindgen_ty_1,
     pub quality: mjVisual___bindgen_ty_2,
@@ -597,7 +561,7 @@ pub struct mjVisual_ {
     pub rgba: mjVisual___bindgen_ty_6,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual___bindgen_ty_1 {
     pub cameraid: ::std::os::raw::c_int,
     pub orthographic: ::std::os::raw::c_int,
@@ -614,7 +578,7 @@ pub struct mjVisual___bindgen_ty_1 {
     pub bvactive: ::std::os::raw::c_int,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual___bindgen_ty_2 {
     pub shadowsize: ::std::os::raw::c_int,
     pub offsamples: ::std::os::raw::c_int,
@@ -623,7 +587,7 @@ pub struct mjVisual___bindgen_ty_2 {
     pub numquads: ::std::os::raw::c_int,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual___bindgen_ty_3 {
     pub ambient: [f32; 3usize],
     pub diffuse: [f32; 3usize],
@@ -631,7 +595,7 @@ pub struct mjVisual___bindgen_ty_3 {
     pub active: ::std::os::raw::c_int,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual___bindgen_ty_4 {
     pub stiffness: f32,
     pub stiffnessrot: f32,
@@ -648,7 +612,7 @@ pub struct mjVisual___bindgen_ty_4 {
     pub actuatortendon: f32,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual___bindgen_ty_5 {
     pub forcewidth: f32,
     pub contactwidth: f32,
@@ -669,7 +633,7 @@ pub struct mjVisual___bindgen_ty_5 {
     pub frustum: f32,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjVisual___bindgen_ty_6 {
     pub fog: [f32; 4usize],
     pub haze: [f32; 4usize],
@@ -699,7 +663,7 @@ pub struct mjVisual___bindgen_ty_6 {
 }
 pub type mjVisual = mjVisual_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjStatistic_ {
     pub meaninertia: mjtNum,
     pub meanmass: mjtNum,
@@ -1303,18 +1267,9 @@ pub struct mjModel_ {
     pub mapD2M: *mut ::std::os::raw::c_int,
     pub signature: u64,
 }
-impl Default for mjModel_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjModel = mjModel_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjPreContact_ {
     pub dist: mjtNum,
     pub pos: [mjtNum; 3usize],
@@ -1346,32 +1301,23 @@ pub struct mjContact_ {
     pub exclude: ::std::os::raw::c_int,
     pub efc_address: ::std::os::raw::c_int,
 }
-impl Default for mjContact_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjContact = mjContact_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjWarningStat_ {
     pub lastinfo: ::std::os::raw::c_int,
     pub number: ::std::os::raw::c_int,
 }
 pub type mjWarningStat = mjWarningStat_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjTimerStat_ {
     pub duration: mjtNum,
     pub number: ::std::os::raw::c_int,
 }
 pub type mjTimerStat = mjTimerStat_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjSolverStat_ {
     pub improvement: mjtNum,
     pub gradient: mjtNum,
@@ -1610,15 +1556,6 @@ pub struct mjData_ {
     pub ifrc_constraint: *mut mjtNum,
     pub signature: u64,
 }
-impl Default for mjData_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjData = mjData_;
 pub type mjfGeneric =
     ::std::option::Option<unsafe extern "C" fn(m: *const mjModel, d: *mut mjData)>;
@@ -1753,15 +1690,6 @@ pub struct mjsElement_ {
     pub elemtype: mjtObj,
     pub signature: u64,
 }
-impl Default for mjsElement_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsElement = mjsElement_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -1790,18 +1718,9 @@ pub struct mjsCompiler_ {
     pub texturedir: *mut mjString,
     pub authored: u64,
 }
-impl Default for mjsCompiler_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsCompiler = mjsCompiler_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjsAuthored_ {
     pub option: u64,
     pub disableflags: ::std::os::raw::c_int,
@@ -1845,15 +1764,6 @@ pub struct mjSpec_ {
     pub hasImplicitPluginElem: mjtBool,
     pub authored: mjsAuthored,
 }
-impl Default for mjSpec_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjSpec = mjSpec_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -1864,15 +1774,6 @@ pub struct mjsOrientation_ {
     pub zaxis: [f64; 3usize],
     pub euler: [f64; 3usize],
 }
-impl Default for mjsOrientation_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsOrientation = mjsOrientation_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -1882,15 +1783,6 @@ pub struct mjsPlugin_ {
     pub plugin_name: *mut mjString,
     pub active: mjtBool,
     pub info: *mut mjString,
-}
-impl Default for mjsPlugin_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsPlugin = mjsPlugin_;
 #[repr(C)]
@@ -1917,15 +1809,6 @@ pub struct mjsBody_ {
     pub plugin: mjsPlugin,
     pub info: *mut mjString,
 }
-impl Default for mjsBody_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsBody = mjsBody_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -1939,15 +1822,6 @@ pub struct mjsFrame_ {
     pub scaling: mjtScaling,
     pub massscale: f64,
     pub info: *mut mjString,
-}
-impl Default for mjsFrame_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsFrame = mjsFrame_;
 #[repr(C)]
@@ -1978,15 +1852,6 @@ pub struct mjsJoint_ {
     pub actgravcomp: mjtBool,
     pub userdata: *mut mjDoubleVec,
     pub info: *mut mjString,
-}
-impl Default for mjsJoint_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsJoint = mjsJoint_;
 #[repr(C)]
@@ -2026,15 +1891,6 @@ pub struct mjsGeom_ {
     pub plugin: mjsPlugin,
     pub info: *mut mjString,
 }
-impl Default for mjsGeom_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsGeom = mjsGeom_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2052,15 +1908,6 @@ pub struct mjsSite_ {
     pub meshname: *mut mjString,
     pub userdata: *mut mjDoubleVec,
     pub info: *mut mjString,
-}
-impl Default for mjsSite_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsSite = mjsSite_;
 #[repr(C)]
@@ -2086,15 +1933,6 @@ pub struct mjsCamera_ {
     pub userdata: *mut mjDoubleVec,
     pub info: *mut mjString,
 }
-impl Default for mjsCamera_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsCamera = mjsCamera_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2119,15 +1957,6 @@ pub struct mjsLight_ {
     pub diffuse: [f32; 3usize],
     pub specular: [f32; 3usize],
     pub info: *mut mjString,
-}
-impl Default for mjsLight_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsLight = mjsLight_;
 #[repr(C)]
@@ -2175,15 +2004,6 @@ pub struct mjsFlex_ {
     pub elemtexcoord: *mut mjIntVec,
     pub info: *mut mjString,
 }
-impl Default for mjsFlex_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsFlex = mjsFlex_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2211,15 +2031,6 @@ pub struct mjsMesh_ {
     pub octree_maxdepth: ::std::os::raw::c_int,
     pub info: *mut mjString,
 }
-impl Default for mjsMesh_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsMesh = mjsMesh_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2232,15 +2043,6 @@ pub struct mjsHField_ {
     pub ncol: ::std::os::raw::c_int,
     pub userdata: *mut mjFloatVec,
     pub info: *mut mjString,
-}
-impl Default for mjsHField_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsHField = mjsHField_;
 #[repr(C)]
@@ -2261,15 +2063,6 @@ pub struct mjsSkin_ {
     pub vertid: *mut mjIntVecVec,
     pub vertweight: *mut mjFloatVecVec,
     pub info: *mut mjString,
-}
-impl Default for mjsSkin_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsSkin = mjsSkin_;
 #[repr(C)]
@@ -2298,15 +2091,6 @@ pub struct mjsTexture_ {
     pub embed: mjtEmbed,
     pub info: *mut mjString,
 }
-impl Default for mjsTexture_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsTexture = mjsTexture_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2323,15 +2107,6 @@ pub struct mjsMaterial_ {
     pub roughness: f32,
     pub rgba: [f32; 4usize],
     pub info: *mut mjString,
-}
-impl Default for mjsMaterial_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsMaterial = mjsMaterial_;
 #[repr(C)]
@@ -2350,15 +2125,6 @@ pub struct mjsPair_ {
     pub friction: [f64; 5usize],
     pub info: *mut mjString,
 }
-impl Default for mjsPair_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsPair = mjsPair_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2367,15 +2133,6 @@ pub struct mjsExclude_ {
     pub bodyname1: *mut mjString,
     pub bodyname2: *mut mjString,
     pub info: *mut mjString,
-}
-impl Default for mjsExclude_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsExclude = mjsExclude_;
 #[repr(C)]
@@ -2391,15 +2148,6 @@ pub struct mjsEquality_ {
     pub solref: [mjtNum; 2usize],
     pub solimp: [mjtNum; 5usize],
     pub info: *mut mjString,
-}
-impl Default for mjsEquality_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsEquality = mjsEquality_;
 #[repr(C)]
@@ -2427,15 +2175,6 @@ pub struct mjsTendon_ {
     pub userdata: *mut mjDoubleVec,
     pub info: *mut mjString,
 }
-impl Default for mjsTendon_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsTendon = mjsTendon_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2443,15 +2182,6 @@ pub struct mjsWrap_ {
     pub element: *mut mjsElement,
     pub type_: mjtWrap,
     pub info: *mut mjString,
-}
-impl Default for mjsWrap_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsWrap = mjsWrap_;
 #[repr(C)]
@@ -2494,15 +2224,6 @@ pub struct mjsActuator_ {
     pub plugin: mjsPlugin,
     pub info: *mut mjString,
 }
-impl Default for mjsActuator_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsActuator = mjsActuator_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2527,15 +2248,6 @@ pub struct mjsSensor_ {
     pub plugin: mjsPlugin,
     pub info: *mut mjString,
 }
-impl Default for mjsSensor_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsSensor = mjsSensor_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2545,15 +2257,6 @@ pub struct mjsNumeric_ {
     pub size: ::std::os::raw::c_int,
     pub info: *mut mjString,
 }
-impl Default for mjsNumeric_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjsNumeric = mjsNumeric_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2561,15 +2264,6 @@ pub struct mjsText_ {
     pub element: *mut mjsElement,
     pub data: *mut mjString,
     pub info: *mut mjString,
-}
-impl Default for mjsText_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsText = mjsText_;
 #[repr(C)]
@@ -2580,15 +2274,6 @@ pub struct mjsTuple_ {
     pub objname: *mut mjStringVec,
     pub objprm: *mut mjDoubleVec,
     pub info: *mut mjString,
-}
-impl Default for mjsTuple_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsTuple = mjsTuple_;
 #[repr(C)]
@@ -2603,15 +2288,6 @@ pub struct mjsKey_ {
     pub mquat: *mut mjDoubleVec,
     pub ctrl: *mut mjDoubleVec,
     pub info: *mut mjString,
-}
-impl Default for mjsKey_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsKey = mjsKey_;
 #[repr(C)]
@@ -2631,15 +2307,6 @@ pub struct mjsDefault_ {
     pub equality: *mut mjsEquality,
     pub tendon: *mut mjsTendon,
     pub actuator: *mut mjsActuator,
-}
-impl Default for mjsDefault_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjsDefault = mjsDefault_;
 pub const mjtCatBit__mjCAT_STATIC: mjtCatBit_ = 1;
@@ -2755,7 +2422,7 @@ pub const mjtStereo__mjSTEREO_SIDEBYSIDE: mjtStereo_ = 2;
 pub type mjtStereo_ = ::std::os::raw::c_uint;
 pub use self::mjtStereo_ as mjtStereo;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjvPerturb_ {
     pub select: ::std::os::raw::c_int,
     pub flexselect: ::std::os::raw::c_int,
@@ -2771,7 +2438,7 @@ pub struct mjvPerturb_ {
 }
 pub type mjvPerturb = mjvPerturb_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjvCamera_ {
     pub type_: ::std::os::raw::c_int,
     pub fixedcamid: ::std::os::raw::c_int,
@@ -2784,7 +2451,7 @@ pub struct mjvCamera_ {
 }
 pub type mjvCamera = mjvCamera_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjvGLCamera_ {
     pub pos: [f32; 3usize],
     pub forward: [f32; 3usize],
@@ -2825,18 +2492,9 @@ pub struct mjvGeom_ {
     pub modelrbound: f32,
     pub transparent: mjtByte,
 }
-impl Default for mjvGeom_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjvGeom = mjvGeom_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjvLight_ {
     pub id: ::std::os::raw::c_int,
     pub pos: [f32; 3usize],
@@ -2858,7 +2516,7 @@ pub struct mjvLight_ {
 }
 pub type mjvLight = mjvLight_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjvOption_ {
     pub label: ::std::os::raw::c_int,
     pub frame: ::std::os::raw::c_int,
@@ -2917,15 +2575,6 @@ pub struct mjvScene_ {
     pub framergb: [f32; 3usize],
     pub status: ::std::os::raw::c_int,
 }
-impl Default for mjvScene_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjvScene = mjvScene_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2964,15 +2613,6 @@ pub struct mjvFigure_ {
     pub xaxisdata: [f32; 2usize],
     pub yaxisdata: [f32; 2usize],
 }
-impl Default for mjvFigure_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjvFigure = mjvFigure_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -2983,15 +2623,6 @@ pub struct mjResource_ {
     pub timestamp: [::std::os::raw::c_char; 512usize],
     pub provider: *const mjpResourceProvider,
     pub args: *const ::std::os::raw::c_char,
-}
-impl Default for mjResource_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjResource = mjResource_;
 pub type mjfOpenResource =
@@ -3033,15 +2664,6 @@ pub struct mjpResourceProvider {
     pub write: mjfWriteResource,
     pub data: *mut ::std::os::raw::c_void,
 }
-impl Default for mjpResourceProvider {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjfDecode = ::std::option::Option<
     unsafe extern "C" fn(
         resource: *mut mjResource,
@@ -3061,15 +2683,6 @@ pub struct mjpDecoder {
     pub can_decode: mjfCanDecode,
     pub decode: mjfDecode,
 }
-impl Default for mjpDecoder {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjfEncode = ::std::option::Option<
     unsafe extern "C" fn(
         s: *const mjSpec,
@@ -3085,15 +2698,6 @@ pub struct mjpEncoder {
     pub extension: *const ::std::os::raw::c_char,
     pub encode: mjfEncode,
     pub close_resource: mjfCloseResource,
-}
-impl Default for mjpEncoder {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub const mjtPluginCapabilityBit__mjPLUGIN_ACTUATOR: mjtPluginCapabilityBit_ = 1;
 pub const mjtPluginCapabilityBit__mjPLUGIN_SENSOR: mjtPluginCapabilityBit_ = 2;
@@ -3199,15 +2803,6 @@ pub struct mjpPlugin_ {
     pub sdf_aabb:
         ::std::option::Option<unsafe extern "C" fn(aabb: *mut mjtNum, attributes: *const mjtNum)>,
 }
-impl Default for mjpPlugin_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjpPlugin = mjpPlugin_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -3218,15 +2813,6 @@ pub struct mjSDF_ {
     pub relpos: *mut mjtNum,
     pub relmat: *mut mjtNum,
     pub geomtype: *mut mjtGeom,
-}
-impl Default for mjSDF_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjSDF = mjSDF_;
 pub type mjfPluginLibraryLoadCallback = ::std::option::Option<
@@ -3298,7 +2884,7 @@ pub const mjrMeshPrimitiveType__mjMESH_PRIMITIVE_TYPE_LINES: mjrMeshPrimitiveTyp
 pub type mjrMeshPrimitiveType_ = ::std::os::raw::c_uint;
 pub use self::mjrMeshPrimitiveType_ as mjrMeshPrimitiveType;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjrRect_ {
     pub left: ::std::os::raw::c_int,
     pub bottom: ::std::os::raw::c_int,
@@ -3312,18 +2898,9 @@ pub struct mjrRendererInfo_ {
     pub renderer: *const ::std::os::raw::c_char,
     pub backend: *const ::std::os::raw::c_char,
 }
-impl Default for mjrRendererInfo_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjrRendererInfo = mjrRendererInfo_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjrVertexAttribute_ {
     pub usage: ::std::os::raw::c_int,
     pub type_: ::std::os::raw::c_int,
@@ -3397,15 +2974,6 @@ pub struct mjrContext_ {
     pub currentBuffer: ::std::os::raw::c_int,
     pub readPixelFormat: ::std::os::raw::c_int,
     pub readDepthMap: ::std::os::raw::c_int,
-}
-impl Default for mjrContext_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjrContext = mjrContext_;
 pub const mjtButton_mjBUTTON_NONE: mjtButton = 0;
@@ -3481,18 +3049,9 @@ pub struct mjuiState_ {
     pub dropcount: ::std::os::raw::c_int,
     pub droppaths: *mut *const ::std::os::raw::c_char,
 }
-impl Default for mjuiState_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjuiState = mjuiState_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjuiThemeSpacing_ {
     pub total: ::std::os::raw::c_int,
     pub scroll: ::std::os::raw::c_int,
@@ -3510,7 +3069,7 @@ pub struct mjuiThemeSpacing_ {
 }
 pub type mjuiThemeSpacing = mjuiThemeSpacing_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjuiThemeColor_ {
     pub master: [f32; 3usize],
     pub thumb: [f32; 3usize],
@@ -3543,7 +3102,7 @@ pub struct mjuiThemeColor_ {
 }
 pub type mjuiThemeColor = mjuiThemeColor_;
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjuiItemSingle_ {
     pub modifier: ::std::os::raw::c_int,
     pub shortcut: ::std::os::raw::c_int,
@@ -3554,23 +3113,14 @@ pub struct mjuiItemMulti_ {
     pub nelem: ::std::os::raw::c_int,
     pub name: [[::std::os::raw::c_char; 40usize]; 35usize],
 }
-impl Default for mjuiItemMulti_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjuiItemSlider_ {
     pub range: [f64; 2usize],
     pub divisions: f64,
 }
 #[repr(C)]
-#[derive(Debug, Default, Copy, Clone)]
+#[derive(Debug, Copy, Clone)]
 pub struct mjuiItemEdit_ {
     pub nelem: ::std::os::raw::c_int,
     pub range: [[f64; 2usize]; 7usize],
@@ -3597,24 +3147,6 @@ pub union mjuiItem___bindgen_ty_1 {
     pub slider: mjuiItemSlider_,
     pub edit: mjuiItemEdit_,
 }
-impl Default for mjuiItem___bindgen_ty_1 {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
-impl Default for mjuiItem_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjuiItem = mjuiItem_;
 #[repr(C)]
 #[derive(Copy, Clone)]
@@ -3629,15 +3161,6 @@ pub struct mjuiSection_ {
     pub rtitle: mjrRect,
     pub rcontent: mjrRect,
     pub lastclick: ::std::os::raw::c_int,
-}
-impl Default for mjuiSection_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjuiSection = mjuiSection_;
 #[repr(C)]
@@ -3668,15 +3191,6 @@ pub struct mjUI_ {
     pub nsect: ::std::os::raw::c_int,
     pub sect: [mjuiSection; 10usize],
 }
-impl Default for mjUI_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
-}
 pub type mjUI = mjUI_;
 #[repr(C)]
 #[derive(Debug, Copy, Clone)]
@@ -3687,15 +3201,6 @@ pub struct mjuiDef_ {
     pub pdata: *mut ::std::os::raw::c_void,
     pub other: [::std::os::raw::c_char; 300usize],
     pub otherint: ::std::os::raw::c_int,
-}
-impl Default for mjuiDef_ {
-    fn default() -> Self {
-        let mut s = ::std::mem::MaybeUninit::<Self>::uninit();
-        unsafe {
-            ::std::ptr::write_bytes(s.as_mut_ptr(), 0, 1);
-            s.assume_init()
-        }
-    }
 }
 pub type mjuiDef = mjuiDef_;
 unsafe extern "C" {

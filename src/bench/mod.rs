@@ -1,0 +1,6 @@
+//! Benchmarks behind `gaitforge bench ...`: each returns a JSON object that the CLI prints as
+//! its last line.
+
+mod sim_raw;
+
+pub use sim_raw::{RawSimOptions, raw_sim_bench};

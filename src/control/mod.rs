@@ -1,0 +1,5 @@
+//! Joint-level control computed in Rust every physics substep.
+
+mod pd;
+
+pub use pd::PdController;

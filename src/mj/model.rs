@@ -1,0 +1,479 @@
+use std::ffi::{CStr, CString, c_char, c_int};
+use std::path::{Path, PathBuf};
+use std::ptr::NonNull;
+use std::sync::Once;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use super::{MjError, sys};
+
+/// Kinds of named model elements that can be looked up by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjKind {
+    Body,
+    Joint,
+    Geom,
+    Site,
+    Actuator,
+    Hfield,
+}
+
+impl ObjKind {
+    fn raw(self) -> sys::mjtObj {
+        match self {
+            ObjKind::Body => sys::mjtObj_mjOBJ_BODY,
+            ObjKind::Joint => sys::mjtObj_mjOBJ_JOINT,
+            ObjKind::Geom => sys::mjtObj_mjOBJ_GEOM,
+            ObjKind::Site => sys::mjtObj_mjOBJ_SITE,
+            ObjKind::Actuator => sys::mjtObj_mjOBJ_ACTUATOR,
+            ObjKind::Hfield => sys::mjtObj_mjOBJ_HFIELD,
+        }
+    }
+
+    /// The element's name as MJCF spells it, for error messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            ObjKind::Body => "body",
+            ObjKind::Joint => "joint",
+            ObjKind::Geom => "geom",
+            ObjKind::Site => "site",
+            ObjKind::Actuator => "actuator",
+            ObjKind::Hfield => "hfield",
+        }
+    }
+}
+
+/// Joint types, as MuJoCo numbers them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    Free,
+    Ball,
+    Slide,
+    Hinge,
+}
+
+/// One heightfield's shape and data, see DESIGN.md section 4 for the conventions.
+#[derive(Debug, Clone, Copy)]
+pub struct Hfield<'a> {
+    pub nrow: usize,
+    pub ncol: usize,
+    /// (radius_x, radius_y, elevation_z, base_z).
+    pub size: [f64; 4],
+    /// Row-major, `data[r * ncol + c]`, in [0, 1]; world height = data * size[2].
+    pub data: &'a [f32],
+}
+
+static WARNINGS: AtomicU64 = AtomicU64::new(0);
+const PRINTED_WARNINGS: u64 = 5;
+static INSTALL_HANDLERS: Once = Once::new();
+
+/// MuJoCo prints a warning line per unstable step by default; with thousands of envs that
+/// floods the terminal. Count them, print the first few. The per-data counters in
+/// [`super::Data::warning_count`] are what the env acts on.
+extern "C" fn quiet_warning(msg: *const c_char) {
+    let n = WARNINGS.fetch_add(1, Ordering::Relaxed);
+    if n < PRINTED_WARNINGS && !msg.is_null() {
+        // SAFETY: MuJoCo passes a NUL-terminated message valid for the duration of the call.
+        let text = unsafe { CStr::from_ptr(msg) }.to_string_lossy();
+        eprintln!("MuJoCo warning: {text}");
+        if n + 1 == PRINTED_WARNINGS {
+            eprintln!("MuJoCo warning: further warnings are counted, not printed");
+        }
+    }
+}
+
+/// How many MuJoCo warnings the process has seen (all models and data).
+pub fn global_warning_count() -> u64 {
+    WARNINGS.load(Ordering::Relaxed)
+}
+
+fn install_handlers() {
+    INSTALL_HANDLERS.call_once(|| {
+        // SAFETY: mju_user_warning is a global callback pointer read by MuJoCo when it warns;
+        // it is written once, before any model exists, so no MuJoCo call races with the write.
+        unsafe { sys::mju_user_warning = Some(quiet_warning) };
+    });
+}
+
+/// A compiled MuJoCo model (`mjModel`). Read-only during stepping; share it with `&Model`
+/// across threads. Mutating accessors (masses, friction, heightfield data) need `&mut Model`,
+/// so no thread can step with it while it changes.
+pub struct Model {
+    ptr: NonNull<sys::mjModel>,
+    source: PathBuf,
+}
+
+// SAFETY: an mjModel is a plain heap block owned by this value; MuJoCo keeps no thread-local
+// or global references to it, so moving it to another thread is sound.
+unsafe impl Send for Model {}
+// SAFETY: every `&self` method only reads the model (MuJoCo's stepping functions take
+// `const mjModel*`); all writes go through `&mut self`, so shared references never race.
+unsafe impl Sync for Model {}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        // SAFETY: ptr came from mj_loadXML/mj_copyModel and is deleted exactly once, here.
+        unsafe { sys::mj_deleteModel(self.ptr.as_ptr()) };
+    }
+}
+
+impl Clone for Model {
+    /// A deep copy (`mj_copyModel`): the copy's arrays are independent of the original.
+    fn clone(&self) -> Self {
+        // SAFETY: a null destination asks MuJoCo to allocate a new model; the source is valid.
+        let ptr = unsafe { sys::mj_copyModel(std::ptr::null_mut(), self.ptr.as_ptr()) };
+        Model {
+            ptr: NonNull::new(ptr).expect("mj_copyModel: out of memory"),
+            source: self.source.clone(),
+        }
+    }
+}
+
+impl std::fmt::Debug for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Model")
+            .field("source", &self.source)
+            .field("nq", &self.nq())
+            .field("nv", &self.nv())
+            .field("nu", &self.nu())
+            .field("nbody", &self.nbody())
+            .finish()
+    }
+}
+
+const ERROR_LEN: usize = 1000;
+
+impl Model {
+    /// Loads and compiles an MJCF (or URDF) file. MuJoCo's own error text is returned with the
+    /// file name.
+    pub fn from_xml_path(path: impl AsRef<Path>) -> Result<Model, MjError> {
+        let path = path.as_ref();
+        super::check_version()?;
+        install_handlers();
+        if let Err(source) = std::fs::metadata(path) {
+            return Err(MjError::Io {
+                path: path.to_path_buf(),
+                source,
+            });
+        }
+        let c_path =
+            CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| MjError::Load {
+                path: path.to_path_buf(),
+                message: "path contains a NUL byte".into(),
+            })?;
+        let mut error = [0 as c_char; ERROR_LEN];
+        // SAFETY: c_path is NUL-terminated; error is a writable buffer of ERROR_LEN bytes and
+        // MuJoCo writes at most error_sz bytes including the terminator; vfs may be null.
+        let ptr = unsafe {
+            sys::mj_loadXML(
+                c_path.as_ptr(),
+                std::ptr::null(),
+                error.as_mut_ptr(),
+                ERROR_LEN as c_int,
+            )
+        };
+        Self::finish_load(ptr, &error, path.to_path_buf())
+    }
+
+    /// Compiles an MJCF document held in memory. `name` stands in for the file name in errors.
+    /// Relative asset paths (none in gaitforge's primitive-geom robots) resolve against the
+    /// current directory.
+    pub fn from_xml_str(xml: &str, name: impl AsRef<Path>) -> Result<Model, MjError> {
+        let name = name.as_ref().to_path_buf();
+        super::check_version()?;
+        install_handlers();
+        const VFS_NAME: &CStr = c"gaitforge_model.xml";
+        let mut vfs = sys::mjVFS {
+            impl_: std::ptr::null_mut(),
+        };
+        // SAFETY: mj_defaultVFS initializes the struct we own; mj_deleteVFS below frees it.
+        unsafe { sys::mj_defaultVFS(&mut vfs) };
+        // SAFETY: the buffer pointer and length describe `xml`, which outlives the call; MuJoCo
+        // copies the bytes into the VFS.
+        let added = unsafe {
+            sys::mj_addBufferVFS(
+                &mut vfs,
+                VFS_NAME.as_ptr(),
+                xml.as_ptr().cast(),
+                xml.len() as c_int,
+            )
+        };
+        let mut error = [0 as c_char; ERROR_LEN];
+        let ptr = if added == 0 {
+            // SAFETY: as in from_xml_path, with a VFS that holds the file under VFS_NAME.
+            unsafe {
+                sys::mj_loadXML(
+                    VFS_NAME.as_ptr(),
+                    &vfs,
+                    error.as_mut_ptr(),
+                    ERROR_LEN as c_int,
+                )
+            }
+        } else {
+            std::ptr::null_mut()
+        };
+        // SAFETY: vfs was initialized by mj_defaultVFS and is not used after this.
+        unsafe { sys::mj_deleteVFS(&mut vfs) };
+        if added != 0 {
+            return Err(MjError::Load {
+                path: name,
+                message: format!("could not place the XML in MuJoCo's VFS (code {added})"),
+            });
+        }
+        Self::finish_load(ptr, &error, name)
+    }
+
+    fn finish_load(
+        ptr: *mut sys::mjModel,
+        error: &[c_char; ERROR_LEN],
+        path: PathBuf,
+    ) -> Result<Model, MjError> {
+        let message = || {
+            let bytes: Vec<u8> = error
+                .iter()
+                .take_while(|&&c| c != 0)
+                .map(|&c| c as u8)
+                .collect();
+            String::from_utf8_lossy(&bytes).trim().to_string()
+        };
+        match NonNull::new(ptr) {
+            Some(ptr) => Ok(Model { ptr, source: path }),
+            None => {
+                let text = message();
+                Err(MjError::Load {
+                    path,
+                    message: if text.is_empty() {
+                        "unknown error".into()
+                    } else {
+                        text
+                    },
+                })
+            }
+        }
+    }
+
+    /// The file (or stand-in name) this model was loaded from.
+    pub fn source(&self) -> &Path {
+        &self.source
+    }
+
+    pub(super) fn raw(&self) -> &sys::mjModel {
+        // SAFETY: ptr is valid for the lifetime of self and only read through this reference.
+        unsafe { self.ptr.as_ref() }
+    }
+
+    fn raw_mut(&mut self) -> &mut sys::mjModel {
+        // SAFETY: &mut self guarantees exclusive access to the model block.
+        unsafe { self.ptr.as_mut() }
+    }
+
+    pub(super) fn as_ptr(&self) -> *const sys::mjModel {
+        self.ptr.as_ptr()
+    }
+
+    pub fn nq(&self) -> usize {
+        self.raw().nq as usize
+    }
+    pub fn nv(&self) -> usize {
+        self.raw().nv as usize
+    }
+    pub fn nu(&self) -> usize {
+        self.raw().nu as usize
+    }
+    pub fn nbody(&self) -> usize {
+        self.raw().nbody as usize
+    }
+    pub fn njnt(&self) -> usize {
+        self.raw().njnt as usize
+    }
+    pub fn ngeom(&self) -> usize {
+        self.raw().ngeom as usize
+    }
+    pub fn nsite(&self) -> usize {
+        self.raw().nsite as usize
+    }
+    pub fn nhfield(&self) -> usize {
+        self.raw().nhfield as usize
+    }
+    pub fn nkey(&self) -> usize {
+        self.raw().nkey as usize
+    }
+
+    /// Simulation timestep in seconds.
+    pub fn timestep(&self) -> f64 {
+        self.raw().opt.timestep
+    }
+    pub fn set_timestep(&mut self, dt: f64) {
+        self.raw_mut().opt.timestep = dt;
+    }
+    /// Gravity vector, m/s^2.
+    pub fn gravity(&self) -> [f64; 3] {
+        self.raw().opt.gravity
+    }
+
+    /// Index of a named element.
+    pub fn id(&self, kind: ObjKind, name: &str) -> Result<usize, MjError> {
+        let unknown = || MjError::UnknownName {
+            path: self.source.clone(),
+            kind: kind.label(),
+            name: name.to_string(),
+        };
+        let c_name = CString::new(name).map_err(|_| unknown())?;
+        // SAFETY: the model is valid and c_name is NUL-terminated.
+        let id = unsafe { sys::mj_name2id(self.as_ptr(), kind.raw() as c_int, c_name.as_ptr()) };
+        if id < 0 {
+            Err(unknown())
+        } else {
+            Ok(id as usize)
+        }
+    }
+
+    /// Name of element `id`, or `None` when it is unnamed or out of range.
+    pub fn name(&self, kind: ObjKind, id: usize) -> Option<&str> {
+        let id = c_int::try_from(id).ok()?;
+        // SAFETY: the model is valid; MuJoCo returns null for out-of-range ids.
+        let ptr = unsafe { sys::mj_id2name(self.as_ptr(), kind.raw() as c_int, id) };
+        if ptr.is_null() {
+            return None;
+        }
+        // SAFETY: the name lives in the model's names buffer, valid while &self is.
+        let name = unsafe { CStr::from_ptr(ptr) }.to_str().ok()?;
+        (!name.is_empty()).then_some(name)
+    }
+
+    /// Sum of all body masses, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.body_mass().iter().sum()
+    }
+
+    pub fn joint_kind(&self, joint: usize) -> JointKind {
+        match self.jnt_type()[joint] as u32 {
+            sys::mjtJoint_mjJNT_FREE => JointKind::Free,
+            sys::mjtJoint_mjJNT_BALL => JointKind::Ball,
+            sys::mjtJoint_mjJNT_SLIDE => JointKind::Slide,
+            _ => JointKind::Hinge,
+        }
+    }
+
+    /// The joint's limits, when it has them.
+    pub fn joint_range(&self, joint: usize) -> Option<(f64, f64)> {
+        let limited = self.jnt_limited()[joint];
+        let r = &self.jnt_range()[2 * joint..2 * joint + 2];
+        limited.then_some((r[0], r[1]))
+    }
+
+    /// The qpos of keyframe `key`.
+    pub fn key_qpos(&self, key: usize) -> &[f64] {
+        let nq = self.nq();
+        let m = self.raw();
+        assert!(key < m.nkey as usize, "keyframe {key} out of range");
+        // SAFETY: key_qpos holds nkey * nq values; key < nkey was checked above.
+        unsafe { std::slice::from_raw_parts(m.key_qpos.add(key * nq), nq) }
+    }
+
+    /// Heightfield `i`.
+    pub fn hfield(&self, i: usize) -> Hfield<'_> {
+        let nrow = self.hfield_nrow()[i] as usize;
+        let ncol = self.hfield_ncol()[i] as usize;
+        let adr = self.hfield_adr()[i] as usize;
+        let s = &self.hfield_size()[4 * i..4 * i + 4];
+        Hfield {
+            nrow,
+            ncol,
+            size: [s[0], s[1], s[2], s[3]],
+            data: &self.hfield_data()[adr..adr + nrow * ncol],
+        }
+    }
+
+    /// Heightfield `i`'s data, writable. Valid for collisions at once (no recompile); the
+    /// `&mut` borrow guarantees no thread is stepping meanwhile.
+    pub fn hfield_data_of_mut(&mut self, i: usize) -> &mut [f32] {
+        let n = self.hfield_nrow()[i] as usize * self.hfield_ncol()[i] as usize;
+        let adr = self.hfield_adr()[i] as usize;
+        &mut self.hfield_data_mut()[adr..adr + n]
+    }
+
+    /// Heightfield `i`'s (radius_x, radius_y, elevation_z, base_z), writable.
+    pub fn hfield_size_of_mut(&mut self, i: usize) -> &mut [f64] {
+        &mut self.hfield_size_mut()[4 * i..4 * i + 4]
+    }
+}
+
+/// Generates a read view of one mjModel array of `count * stride` items.
+macro_rules! model_arrays {
+    ($($name:ident: $field:ident [$ty:ty; $count:ident * $stride:expr];)*) => {
+        impl Model {
+            $(
+                #[doc = concat!("`mjModel.", stringify!($field), "` (", stringify!($count), " x ", stringify!($stride), ").")]
+                pub fn $name(&self) -> &[$ty] {
+                    let m = self.raw();
+                    let len = m.$count as usize * $stride;
+                    if len == 0 || m.$field.is_null() {
+                        return &[];
+                    }
+                    // SAFETY: MuJoCo allocates this array with exactly count*stride elements
+                    // inside the model block; it is valid and not written while &self lives.
+                    unsafe { std::slice::from_raw_parts(m.$field, len) }
+                }
+            )*
+        }
+    };
+}
+
+/// Generates a write view of a model array that holds physical parameters only. Arrays that
+/// hold addresses, counts or types stay read-only: MuJoCo trusts them for memory access.
+macro_rules! model_arrays_mut {
+    ($($name_mut:ident: $field:ident [$ty:ty; $count:ident * $stride:expr];)*) => {
+        impl Model {
+            $(
+                #[doc = concat!("`mjModel.", stringify!($field), "`, writable (a physical parameter).")]
+                pub fn $name_mut(&mut self) -> &mut [$ty] {
+                    let m = self.raw_mut();
+                    let len = m.$count as usize * $stride;
+                    if len == 0 || m.$field.is_null() {
+                        return &mut [];
+                    }
+                    // SAFETY: as for the read view; &mut self gives exclusive access.
+                    unsafe { std::slice::from_raw_parts_mut(m.$field, len) }
+                }
+            )*
+        }
+    };
+}
+
+model_arrays! {
+    body_mass: body_mass[f64; nbody * 1];
+    body_inertia: body_inertia[f64; nbody * 3];
+    body_ipos: body_ipos[f64; nbody * 3];
+    body_parentid: body_parentid[c_int; nbody * 1];
+    body_rootid: body_rootid[c_int; nbody * 1];
+    jnt_type: jnt_type[c_int; njnt * 1];
+    jnt_qposadr: jnt_qposadr[c_int; njnt * 1];
+    jnt_dofadr: jnt_dofadr[c_int; njnt * 1];
+    jnt_bodyid: jnt_bodyid[c_int; njnt * 1];
+    jnt_limited: jnt_limited[bool; njnt * 1];
+    jnt_range: jnt_range[f64; njnt * 2];
+    geom_type: geom_type[c_int; ngeom * 1];
+    geom_bodyid: geom_bodyid[c_int; ngeom * 1];
+    geom_dataid: geom_dataid[c_int; ngeom * 1];
+    geom_size: geom_size[f64; ngeom * 3];
+    geom_pos: geom_pos[f64; ngeom * 3];
+    geom_friction: geom_friction[f64; ngeom * 3];
+    site_bodyid: site_bodyid[c_int; nsite * 1];
+    actuator_trnid: actuator_trnid[c_int; nu * 2];
+    actuator_ctrlrange: actuator_ctrlrange[f64; nu * 2];
+    hfield_size: hfield_size[f64; nhfield * 4];
+    hfield_nrow: hfield_nrow[c_int; nhfield * 1];
+    hfield_ncol: hfield_ncol[c_int; nhfield * 1];
+    hfield_adr: hfield_adr[c_int; nhfield * 1];
+    hfield_data: hfield_data[f32; nhfielddata * 1];
+}
+
+model_arrays_mut! {
+    body_mass_mut: body_mass[f64; nbody * 1];
+    body_inertia_mut: body_inertia[f64; nbody * 3];
+    body_ipos_mut: body_ipos[f64; nbody * 3];
+    geom_friction_mut: geom_friction[f64; ngeom * 3];
+    jnt_range_mut: jnt_range[f64; njnt * 2];
+    hfield_size_mut: hfield_size[f64; nhfield * 4];
+    hfield_data_mut: hfield_data[f32; nhfielddata * 1];
+}

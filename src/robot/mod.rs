@@ -1,0 +1,11 @@
+//! Robot configs (`configs/robots/*.toml`) and their match against an MJCF model.
+
+mod catalog;
+mod config;
+mod error;
+mod resolve;
+
+pub use catalog::{ROBOT_CONFIG_DIR, builtin_robot_configs, robot_config_path};
+pub use config::{GaitConfig, RobotConfig};
+pub use error::RobotError;
+pub use resolve::{JointSlot, Robot};
