@@ -1,0 +1,169 @@
+<!--
+  Unitree GO2 quadruped for gaitforge: primitive geoms only (no meshes), written from the
+  figures below.
+
+  Figures (DESIGN.md section 4 table; source: MuJoCo Menagerie unitree_go2):
+    total mass 15.21 kg. Sum of the table's link masses: trunk 6.921 + 4 x (hip 0.678 +
+      thigh 1.152 + calf 0.241) = 15.205 kg, i.e. within 0.005 kg (rounding),
+      so there is no remainder to place; the model's total is 15.205 kg.
+    trunk 6.921 kg: box .1881 x .04675 x .057 (half sizes); masses box 4.769 + ballast 2.152.
+    hip (abduction) joints at (+-0.1934, +-0.0465, 0) in the trunk frame, axis x;
+    thigh joint (axis y) 0.0955 m outboard of the hip joint; calf joint (axis y) 0.213 m below
+      the thigh joint, foot centre 0.213 m below the calf joint (links straight down at angle 0);
+    foot sphere radius 0.022 m;
+    joint ranges (rad): hip +-1.0472, thigh front -1.571 .. 3.491, rear -0.524 .. 4.538, calf -2.723 .. -0.838;
+    torque limits (N m): hip 23.7, thigh 23.7, calf 45.43;
+    nominal pose (hip, thigh, calf) = (0.0, 0.9, -1.8) rad.
+  Ours (not in the table): link shapes and radii; each thigh is a knee-motor cylinder at the hip end
+    (0.6 kg) plus a capsule (0.552 kg), each calf a capsule (0.201 kg) plus the foot sphere
+    (0.04 kg); the trunk carries an inner ballast box "trunk_ballast" (2.152 kg of the
+    6.921 kg, inside the trunk box so the collision envelope is unchanged) placed so that the
+    whole robot's centre of mass lies midway between the hips in the stand pose (without it the legs,
+    whose knees point backwards, put the COM 1.7 cm behind and the robot sits back and pitches).
+  Standing: rigid-leg base height in the stand pose 0.2868 m (keyframe); under the PD gains of
+    configs/robots/go2.toml (Kp 80.0, Kd 2.0) it settles at 0.269 m; base_height_target 0.27.
+    0.27 is the table's figure and matches the settled height.
+
+  Conventions (gaitforge; the Rust environment relies on them):
+    - one free-jointed root body "base" (freejoint "root"); keyframe "stand" = standing pose
+      (base at the rigid-leg standing height, identity quat, nominal joint angles, feet touching).
+    - one <motor> per joint, gear 1, ctrlrange = +-torque limit, named like the joint without
+      "_joint", in joint order. No gains in MuJoCo: PD tau = Kp (q* - q) - Kd qdot is computed
+      outside and written to ctrl. Joint damping 0, frictionloss 0, armature 0.01 (reflected rotor
+      inertia, ours).
+    - joint limits: limited, solreflimit "0.01 1" (time constant 2 dt, the stiffest MuJoCo allows
+      at dt 0.005), solimplimit "0.95 0.99 0.001": a torque held against a stop gives < 0.005 rad
+      of penetration. A joint that reaches a stop at speed v overshoots by about v*dt (limits
+      act from the step after the crossing), so only slew-limited commands stay within ~0.02 rad.
+    - feet: sphere geom "<leg>_foot" in the calf body, site "<leg>_foot_site" at its centre,
+      friction "1 0.005 0.0001", condim 3.
+    - contacts: every robot geom has contype 1 / conaffinity 0, so robot links never collide with
+      each other (rule: (ct1 & ca2) || (ct2 & ca1)) but collide with any world geom whose
+      conaffinity has bit 0 set. The only world geom here is the plane "floor" (contype 0,
+      conaffinity 1, priority 1: its own friction is used instead of the max of the pair, so
+      ground-friction randomization works by editing this geom). The file has no <asset>: the
+      terrain module adds <asset><hfield .../></asset> and an hfield geom (give it contype 0,
+      conaffinity 1, priority 1 too) by editing the XML string, and may drop the floor.
+    - <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>; inertias computed
+      from the geoms, link masses set with geom mass= (inertiafromgeom="true").
+  Checked with MuJoCo 3.17.0 (Python): mass, 5 s PD stand, 0.3 m drop, commands past the limits.
+-->
+<mujoco model="go2">
+  <compiler angle="radian" inertiafromgeom="true" autolimits="true"/>
+  <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>
+
+  <default>
+    <!-- robot geoms: contype 1 / conaffinity 0, so they never collide with each other but do
+         collide with any world geom whose conaffinity has bit 0 set (floor, terrain). -->
+    <geom contype="1" conaffinity="0" condim="3" friction="0.8 0.005 0.0001" rgba="0.3 0.3 0.35 1"/>
+    <joint limited="true" armature="0.01" damping="0" frictionloss="0"
+           solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"/>
+    <motor ctrllimited="true" gear="1"/>
+    <default class="foot">
+      <geom type="sphere" friction="1 0.005 0.0001" condim="3" rgba="0.1 0.1 0.1 1"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <!-- ground: contype 0 / conaffinity 1; priority 1 makes its friction (not the max of the
+         pair) the contact friction, so ground-friction randomization acts on this geom alone -->
+    <geom name="floor" type="plane" size="0 0 0.05" contype="0" conaffinity="1" condim="3"
+          priority="1" friction="1 0.005 0.0001" rgba="0.8 0.8 0.8 1"/>
+
+    <!-- written pose = qpos0: joint angles 0 (legs straight down), feet 2 cm above the floor.
+         qpos0 puts the calf joints outside their range: reset from keyframe "stand". -->
+    <body name="base" pos="0 0 0.468">
+      <freejoint name="root"/>
+      <geom name="trunk" type="box" size="0.1881 0.04675 0.057" mass="4.769"/>
+      <geom name="trunk_ballast" type="box" size="0.05 0.04 0.04" pos="0.12 0 0" mass="2.152"/>
+
+      <body name="FL_hip" pos="0.1934 0.0465 0">
+        <joint name="FL_hip_joint" axis="1 0 0" range="-1.0472 1.0472"/>
+        <geom name="FL_hip_geom" type="cylinder" size="0.046 0.03" pos="0 0.04 0" zaxis="0 1 0" mass="0.678"/>
+        <body name="FL_thigh" pos="0 0.0955 0">
+          <joint name="FL_thigh_joint" axis="0 1 0" range="-1.571 3.491"/>
+          <geom name="FL_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="FL_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
+          <body name="FL_calf" pos="0 0 -0.213">
+            <joint name="FL_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
+            <geom name="FL_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.191" mass="0.201"/>
+            <geom name="FL_foot" class="foot" size="0.022" pos="0 0 -0.213" mass="0.04"/>
+            <site name="FL_foot_site" pos="0 0 -0.213" size="0.011"/>
+          </body>
+        </body>
+      </body>
+
+      <body name="FR_hip" pos="0.1934 -0.0465 0">
+        <joint name="FR_hip_joint" axis="1 0 0" range="-1.0472 1.0472"/>
+        <geom name="FR_hip_geom" type="cylinder" size="0.046 0.03" pos="0 -0.04 0" zaxis="0 1 0" mass="0.678"/>
+        <body name="FR_thigh" pos="0 -0.0955 0">
+          <joint name="FR_thigh_joint" axis="0 1 0" range="-1.571 3.491"/>
+          <geom name="FR_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="FR_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
+          <body name="FR_calf" pos="0 0 -0.213">
+            <joint name="FR_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
+            <geom name="FR_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.191" mass="0.201"/>
+            <geom name="FR_foot" class="foot" size="0.022" pos="0 0 -0.213" mass="0.04"/>
+            <site name="FR_foot_site" pos="0 0 -0.213" size="0.011"/>
+          </body>
+        </body>
+      </body>
+
+      <body name="RL_hip" pos="-0.1934 0.0465 0">
+        <joint name="RL_hip_joint" axis="1 0 0" range="-1.0472 1.0472"/>
+        <geom name="RL_hip_geom" type="cylinder" size="0.046 0.03" pos="0 0.04 0" zaxis="0 1 0" mass="0.678"/>
+        <body name="RL_thigh" pos="0 0.0955 0">
+          <joint name="RL_thigh_joint" axis="0 1 0" range="-0.524 4.538"/>
+          <geom name="RL_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="RL_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
+          <body name="RL_calf" pos="0 0 -0.213">
+            <joint name="RL_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
+            <geom name="RL_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.191" mass="0.201"/>
+            <geom name="RL_foot" class="foot" size="0.022" pos="0 0 -0.213" mass="0.04"/>
+            <site name="RL_foot_site" pos="0 0 -0.213" size="0.011"/>
+          </body>
+        </body>
+      </body>
+
+      <body name="RR_hip" pos="-0.1934 -0.0465 0">
+        <joint name="RR_hip_joint" axis="1 0 0" range="-1.0472 1.0472"/>
+        <geom name="RR_hip_geom" type="cylinder" size="0.046 0.03" pos="0 -0.04 0" zaxis="0 1 0" mass="0.678"/>
+        <body name="RR_thigh" pos="0 -0.0955 0">
+          <joint name="RR_thigh_joint" axis="0 1 0" range="-0.524 4.538"/>
+          <geom name="RR_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="RR_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
+          <body name="RR_calf" pos="0 0 -0.213">
+            <joint name="RR_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
+            <geom name="RR_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.191" mass="0.201"/>
+            <geom name="RR_foot" class="foot" size="0.022" pos="0 0 -0.213" mass="0.04"/>
+            <site name="RR_foot_site" pos="0 0 -0.213" size="0.011"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <!-- torque motors, gear 1; PD is computed outside MuJoCo and written to ctrl -->
+    <motor name="FL_hip" joint="FL_hip_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="FL_thigh" joint="FL_thigh_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="FL_calf" joint="FL_calf_joint" ctrlrange="-45.43 45.43"/>
+    <motor name="FR_hip" joint="FR_hip_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="FR_thigh" joint="FR_thigh_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="FR_calf" joint="FR_calf_joint" ctrlrange="-45.43 45.43"/>
+    <motor name="RL_hip" joint="RL_hip_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="RL_thigh" joint="RL_thigh_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="RL_calf" joint="RL_calf_joint" ctrlrange="-45.43 45.43"/>
+    <motor name="RR_hip" joint="RR_hip_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="RR_thigh" joint="RR_thigh_joint" ctrlrange="-23.7 23.7"/>
+    <motor name="RR_calf" joint="RR_calf_joint" ctrlrange="-45.43 45.43"/>
+  </actuator>
+
+  <keyframe>
+    <key name="stand" qpos="0 0 0.2868 1 0 0 0
+                             0 0.9 -1.8
+                             0 0.9 -1.8
+                             0 0.9 -1.8
+                             0 0.9 -1.8"/>
+  </keyframe>
+</mujoco>
