@@ -13,9 +13,16 @@ fn gaitforge(args: &[&str]) -> std::process::Output {
 fn robots_lists_and_validates_every_builtin_robot() {
     let out = gaitforge(&["robots"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for name in ["hexapod", "go1", "go2", "b2"] {
-        assert!(stdout.lines().any(|l| l.starts_with(name)), "{name} missing:\n{stdout}");
+        assert!(
+            stdout.lines().any(|l| l.starts_with(name)),
+            "{name} missing:\n{stdout}"
+        );
     }
 }
 
@@ -23,7 +30,9 @@ fn robots_lists_and_validates_every_builtin_robot() {
 fn robots_check_rejects_a_config_with_a_missing_joint() {
     let dir = std::env::temp_dir().join(format!("gaitforge-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mjcf = std::path::Path::new("mjcf/hexapod.xml").canonicalize().unwrap();
+    let mjcf = std::path::Path::new("mjcf/hexapod.xml")
+        .canonicalize()
+        .unwrap();
     let text = std::fs::read_to_string("configs/robots/hexapod.toml")
         .unwrap()
         .replacen("mjcf/hexapod.xml", &mjcf.display().to_string(), 1);
@@ -34,12 +43,18 @@ fn robots_check_rejects_a_config_with_a_missing_joint() {
         .unwrap()
         .to_string();
     let path = dir.join("bad_hexapod.toml");
-    std::fs::write(&path, text.replacen(&format!("\"{first_joint}\""), "\"no_such_joint\"", 1))
-        .unwrap();
+    std::fs::write(
+        &path,
+        text.replacen(&format!("\"{first_joint}\""), "\"no_such_joint\"", 1),
+    )
+    .unwrap();
     let out = gaitforge(&["robots", "--check", path.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(stderr.contains("bad_hexapod.toml") && stderr.contains("no_such_joint"), "{stderr}");
+    assert!(
+        stderr.contains("bad_hexapod.toml") && stderr.contains("no_such_joint"),
+        "{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -47,14 +62,33 @@ fn robots_check_rejects_a_config_with_a_missing_joint() {
 #[test]
 fn raw_sim_bench_ends_with_a_json_object() {
     let out = gaitforge(&[
-        "bench", "sim", "--raw", "--robot", "go1", "--envs", "4", "--threads", "2", "--seconds",
+        "bench",
+        "sim",
+        "--raw",
+        "--robot",
+        "go1",
+        "--envs",
+        "4",
+        "--threads",
+        "2",
+        "--seconds",
         "0.05",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     let last = stdout.lines().last().expect("prints something");
     let report: serde_json::Value = serde_json::from_str(last).expect("last line is JSON");
-    for key in ["robot", "envs", "threads", "physics_steps_per_s", "mujoco_version"] {
+    for key in [
+        "robot",
+        "envs",
+        "threads",
+        "physics_steps_per_s",
+        "mujoco_version",
+    ] {
         assert!(report.get(key).is_some(), "{key} missing in {last}");
     }
     assert_eq!(report["robot"], "go1");

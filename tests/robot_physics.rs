@@ -29,9 +29,12 @@ fn header_mass(robot: &Robot) -> f64 {
         .skip_while(|c| !c.is_ascii_digit())
         .take_while(|c| c.is_ascii_digit() || *c == '.')
         .collect();
-    number
-        .parse()
-        .unwrap_or_else(|_| panic!("{}: cannot read the mass in {line:?}", robot.mjcf_path.display()))
+    number.parse().unwrap_or_else(|_| {
+        panic!(
+            "{}: cannot read the mass in {line:?}",
+            robot.mjcf_path.display()
+        )
+    })
 }
 
 #[test]
@@ -44,8 +47,16 @@ fn every_robot_loads_with_the_mass_in_its_header() {
             (mass - expected).abs() <= 0.02 * expected,
             "{name}: model mass {mass:.3} kg, header says {expected} kg"
         );
-        assert_eq!(robot.dof(), if name == "hexapod" { 18 } else { 12 }, "{name}");
-        assert_eq!(robot.feet.len(), if name == "hexapod" { 6 } else { 4 }, "{name}");
+        assert_eq!(
+            robot.dof(),
+            if name == "hexapod" { 18 } else { 12 },
+            "{name}"
+        );
+        assert_eq!(
+            robot.feet.len(),
+            if name == "hexapod" { 6 } else { 4 },
+            "{name}"
+        );
     }
 }
 
@@ -76,7 +87,11 @@ fn every_robot_stands_for_five_seconds() {
                 worst_height = worst_height.max((z - target).abs() / target);
             }
         }
-        assert!(worst_height < 0.05, "{name}: base height off by {:.1}%", worst_height * 100.0);
+        assert!(
+            worst_height < 0.05,
+            "{name}: base height off by {:.1}%",
+            worst_height * 100.0
+        );
         assert!(worst_tilt < 3.0, "{name}: tilted {worst_tilt:.2} deg");
         assert_eq!(data.warning_count(Warning::BadQacc), 0, "{name}: unstable");
     }
@@ -102,13 +117,20 @@ fn every_robot_survives_a_drop() {
             );
             deepest = deepest.min(deepest_penetration(&data));
         }
-        assert!(deepest > -0.01, "{name}: penetrated {:.1} mm", -deepest * 1000.0);
+        assert!(
+            deepest > -0.01,
+            "{name}: penetrated {:.1} mm",
+            -deepest * 1000.0
+        );
         let speed: f64 = data.qvel()[robot.root_dof_adr..robot.root_dof_adr + 3]
             .iter()
             .map(|v| v * v)
             .sum::<f64>()
             .sqrt();
-        assert!(speed < 0.05, "{name}: still moving at {speed:.3} m/s after 3 s");
+        assert!(
+            speed < 0.05,
+            "{name}: still moving at {speed:.3} m/s after 3 s"
+        );
         assert_eq!(data.warning_count(Warning::BadQacc), 0, "{name}: unstable");
     }
 }
@@ -135,7 +157,10 @@ fn joint_limits_hold_against_out_of_range_targets() {
                     worst = worst.max(lo - q).max(q - hi);
                 }
             }
-            assert!(worst < 0.05, "{name}: joint limit exceeded by {worst:.3} rad (push {push})");
+            assert!(
+                worst < 0.05,
+                "{name}: joint limit exceeded by {worst:.3} rad (push {push})"
+            );
         }
     }
 }
@@ -151,7 +176,10 @@ fn run_batch(robot: &Robot, threads: usize, envs: usize, steps: usize) -> Vec<u6
             d
         })
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         datas.par_iter_mut().enumerate().for_each(|(i, d)| {
             let targets: Vec<f64> = robot
@@ -169,7 +197,13 @@ fn run_batch(robot: &Robot, threads: usize, envs: usize, steps: usize) -> Vec<u6
     });
     datas
         .iter()
-        .flat_map(|d| d.qpos().iter().chain(d.qvel()).map(|x| x.to_bits()).collect::<Vec<_>>())
+        .flat_map(|d| {
+            d.qpos()
+                .iter()
+                .chain(d.qvel())
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        })
         .collect()
 }
 
