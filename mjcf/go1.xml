@@ -23,7 +23,7 @@
     whole robot's centre of mass lies midway between the hips in the stand pose (without it the legs,
     whose knees point backwards, put the COM 1.7 cm behind and the robot sits back and pitches).
   Standing: rigid-leg base height in the stand pose 0.2878 m (keyframe); under the PD gains of
-    configs/robots/go1.toml (Kp 60.0, Kd 1.5) it settles at 0.269 m; base_height_target 0.27.
+    configs/robots/go1.toml (Kp 60.0, Kd 1.5) it settles at 0.270 m; base_height_target 0.27.
     0.27 is the table's figure and matches the settled height.
 
   Conventions (gaitforge; the Rust environment relies on them):
@@ -38,14 +38,20 @@
       of penetration. A joint that reaches a stop at speed v overshoots by about v*dt (limits
       act from the step after the crossing), so only slew-limited commands stay within ~0.02 rad.
     - feet: sphere geom "<leg>_foot" in the calf body, site "<leg>_foot_site" at its centre,
-      friction "1 0.005 0.0001", condim 3.
+      friction "1 0.005 0.0001", condim 3. The foot geom has margin 0.005 and size = foot radius -
+      0.005: contacts act from 5 mm out, so the foot rests on its full radius (the figure given here) and a
+      standing foot's contact reads dist ~ +0.005. The skin catches a landing foot a step earlier: a
+      0.3 m drop (2.4 m/s, v*dt = 12 mm per step) penetrates < 8 mm instead of up to ~12-20 mm.
+      Foot radius in code = geom_size + geom_margin; foot contact = any contact of the foot geom.
     - contacts: every robot geom has contype 1 / conaffinity 0, so robot links never collide with
       each other (rule: (ct1 & ca2) || (ct2 & ca1)) but collide with any world geom whose
-      conaffinity has bit 0 set. The only world geom here is the plane "floor" (contype 0,
-      conaffinity 1, priority 1: its own friction is used instead of the max of the pair, so
-      ground-friction randomization works by editing this geom). The file has no <asset>: the
-      terrain module adds <asset><hfield .../></asset> and an hfield geom (give it contype 0,
-      conaffinity 1, priority 1 too) by editing the XML string, and may drop the floor.
+      conaffinity has bit 0 set. The only world geom here is the plane "floor": contype 0,
+      conaffinity 1, priority 1 (its friction, solref, solimp are used instead of a mix of the
+      pair, so ground-friction randomization works by editing the ground geom alone), solref
+      "0.01 1" (stiff: time constant 2 dt), solimp "0.95 0.99 0.001". The file has no <asset>: the
+      terrain module adds <asset><hfield .../></asset> and an hfield geom by editing the XML
+      string; give it the floor's contact attributes (contype, conaffinity, priority, condim,
+      friction, solref, solimp), and drop or keep the floor.
     - <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>; inertias computed
       from the geoms, link masses set with geom mass= (inertiafromgeom="true").
   Checked with MuJoCo 3.17.0 (Python): mass, 5 s PD stand, 0.3 m drop, commands past the limits.
@@ -62,15 +68,18 @@
            solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"/>
     <motor ctrllimited="true" gear="1"/>
     <default class="foot">
-      <geom type="sphere" friction="1 0.005 0.0001" condim="3" rgba="0.1 0.1 0.1 1"/>
+      <!-- sphere size = foot radius - margin: contacts act from 5 mm out (see header) -->
+      <geom type="sphere" margin="0.005" friction="1 0.005 0.0001" condim="3"
+            solref="0.01 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
     </default>
   </default>
 
   <worldbody>
-    <!-- ground: contype 0 / conaffinity 1; priority 1 makes its friction (not the max of the
-         pair) the contact friction, so ground-friction randomization acts on this geom alone -->
+    <!-- ground: contype 0 / conaffinity 1; priority 1: its friction, solref and solimp (not a
+         mix of the pair) set the contact, so ground randomization edits this geom alone -->
     <geom name="floor" type="plane" size="0 0 0.05" contype="0" conaffinity="1" condim="3"
-          priority="1" friction="1 0.005 0.0001" rgba="0.8 0.8 0.8 1"/>
+          priority="1" friction="1 0.005 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001"
+          rgba="0.8 0.8 0.8 1"/>
 
     <!-- written pose = qpos0: joint angles 0 (legs straight down), feet 2 cm above the floor.
          qpos0 puts the calf joints outside their range: reset from keyframe "stand". -->
@@ -91,7 +100,7 @@
           <body name="FL_calf" pos="0 0 -0.213">
             <joint name="FL_calf_joint" axis="0 1 0" range="-2.818 -0.888"/>
             <geom name="FL_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.19" mass="0.156"/>
-            <geom name="FL_foot" class="foot" size="0.023" pos="0 0 -0.213" mass="0.04"/>
+            <geom name="FL_foot" class="foot" size="0.018" pos="0 0 -0.213" mass="0.04"/>
             <site name="FL_foot_site" pos="0 0 -0.213" size="0.0115"/>
           </body>
         </body>
@@ -107,7 +116,7 @@
           <body name="FR_calf" pos="0 0 -0.213">
             <joint name="FR_calf_joint" axis="0 1 0" range="-2.818 -0.888"/>
             <geom name="FR_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.19" mass="0.156"/>
-            <geom name="FR_foot" class="foot" size="0.023" pos="0 0 -0.213" mass="0.04"/>
+            <geom name="FR_foot" class="foot" size="0.018" pos="0 0 -0.213" mass="0.04"/>
             <site name="FR_foot_site" pos="0 0 -0.213" size="0.0115"/>
           </body>
         </body>
@@ -123,7 +132,7 @@
           <body name="RL_calf" pos="0 0 -0.213">
             <joint name="RL_calf_joint" axis="0 1 0" range="-2.818 -0.888"/>
             <geom name="RL_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.19" mass="0.156"/>
-            <geom name="RL_foot" class="foot" size="0.023" pos="0 0 -0.213" mass="0.04"/>
+            <geom name="RL_foot" class="foot" size="0.018" pos="0 0 -0.213" mass="0.04"/>
             <site name="RL_foot_site" pos="0 0 -0.213" size="0.0115"/>
           </body>
         </body>
@@ -139,7 +148,7 @@
           <body name="RR_calf" pos="0 0 -0.213">
             <joint name="RR_calf_joint" axis="0 1 0" range="-2.818 -0.888"/>
             <geom name="RR_calf_link" type="capsule" size="0.012" fromto="0 0 0 0 0 -0.19" mass="0.156"/>
-            <geom name="RR_foot" class="foot" size="0.023" pos="0 0 -0.213" mass="0.04"/>
+            <geom name="RR_foot" class="foot" size="0.018" pos="0 0 -0.213" mass="0.04"/>
             <site name="RR_foot_site" pos="0 0 -0.213" size="0.0115"/>
           </body>
         </body>

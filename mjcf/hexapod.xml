@@ -19,7 +19,7 @@
     nominal pose (yaw, pitch, knee) = (0.0, 0.3, -1.75) rad: femur 17 deg up, tibia 83 deg below
       horizontal, feet 0.244 m out from the mounts (stance about 0.78 x 0.79 m).
     standing: rigid-leg base height 0.2308 m (keyframe "stand"); under Kp 80 / Kd 1 (the paper's gains) it
-      settles at 0.226 m; base_height_target 0.225. Body underside at about 0.19 m.
+      settles at 0.226 m; base_height_target 0.226. Body underside at about 0.19 m.
     tripods: {LF, RM, LH} and {RF, LM, RH}.
 
   Conventions (gaitforge; the Rust environment relies on them):
@@ -34,14 +34,20 @@
       of penetration. A joint that reaches a stop at speed v overshoots by about v*dt (limits
       act from the step after the crossing), so only slew-limited commands stay within ~0.02 rad.
     - feet: sphere geom "<leg>_foot" in the tibia body, site "<leg>_foot_site" at its centre,
-      friction "1 0.005 0.0001", condim 3.
+      friction "1 0.005 0.0001", condim 3. The foot geom has margin 0.005 and size = foot radius -
+      0.005: contacts act from 5 mm out, so the foot rests on its full radius (the figure given here) and a
+      standing foot's contact reads dist ~ +0.005. The skin catches a landing foot a step earlier: a
+      0.3 m drop (2.4 m/s, v*dt = 12 mm per step) penetrates < 8 mm instead of up to ~12-20 mm.
+      Foot radius in code = geom_size + geom_margin; foot contact = any contact of the foot geom.
     - contacts: every robot geom has contype 1 / conaffinity 0, so robot links never collide with
       each other (rule: (ct1 & ca2) || (ct2 & ca1)) but collide with any world geom whose
-      conaffinity has bit 0 set. The only world geom here is the plane "floor" (contype 0,
-      conaffinity 1, priority 1: its own friction is used instead of the max of the pair, so
-      ground-friction randomization works by editing this geom). The file has no <asset>: the
-      terrain module adds <asset><hfield .../></asset> and an hfield geom (give it contype 0,
-      conaffinity 1, priority 1 too) by editing the XML string, and may drop the floor.
+      conaffinity has bit 0 set. The only world geom here is the plane "floor": contype 0,
+      conaffinity 1, priority 1 (its friction, solref, solimp are used instead of a mix of the
+      pair, so ground-friction randomization works by editing the ground geom alone), solref
+      "0.01 1" (stiff: time constant 2 dt), solimp "0.95 0.99 0.001". The file has no <asset>: the
+      terrain module adds <asset><hfield .../></asset> and an hfield geom by editing the XML
+      string; give it the floor's contact attributes (contype, conaffinity, priority, condim,
+      friction, solref, solimp), and drop or keep the floor.
     - <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>; inertias computed
       from the geoms, link masses set with geom mass= (inertiafromgeom="true").
   Checked with MuJoCo 3.17.0 (Python): mass, 5 s PD stand, 0.3 m drop, commands past the limits.
@@ -58,15 +64,18 @@
            solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"/>
     <motor ctrllimited="true" gear="1"/>
     <default class="foot">
-      <geom type="sphere" friction="1 0.005 0.0001" condim="3" rgba="0.1 0.1 0.1 1"/>
+      <!-- sphere size = foot radius - margin: contacts act from 5 mm out (see header) -->
+      <geom type="sphere" margin="0.005" friction="1 0.005 0.0001" condim="3"
+            solref="0.01 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
     </default>
   </default>
 
   <worldbody>
-    <!-- ground: contype 0 / conaffinity 1; priority 1 makes its friction (not the max of the
-         pair) the contact friction, so ground-friction randomization acts on this geom alone -->
+    <!-- ground: contype 0 / conaffinity 1; priority 1: its friction, solref and solimp (not a
+         mix of the pair) set the contact, so ground randomization edits this geom alone -->
     <geom name="floor" type="plane" size="0 0 0.05" contype="0" conaffinity="1" condim="3"
-          priority="1" friction="1 0.005 0.0001" rgba="0.8 0.8 0.8 1"/>
+          priority="1" friction="1 0.005 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001"
+          rgba="0.8 0.8 0.8 1"/>
 
     <!-- written pose = qpos0: all joint angles 0 (legs straight out, horizontal), base 5 cm above
          the standing height; reset from keyframe "stand". -->
@@ -92,7 +101,7 @@
           <body name="LF_tibia" pos="0.16 0 0">
             <joint name="LF_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="LF_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
-            <geom name="LF_foot" class="foot" size="0.02" pos="0.26 0 0" mass="0.03"/>
+            <geom name="LF_foot" class="foot" size="0.015" pos="0.26 0 0" mass="0.03"/>
             <site name="LF_foot_site" pos="0.26 0 0" size="0.01"/>
           </body>
         </body>
@@ -110,7 +119,7 @@
           <body name="LM_tibia" pos="0.16 0 0">
             <joint name="LM_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="LM_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
-            <geom name="LM_foot" class="foot" size="0.02" pos="0.26 0 0" mass="0.03"/>
+            <geom name="LM_foot" class="foot" size="0.015" pos="0.26 0 0" mass="0.03"/>
             <site name="LM_foot_site" pos="0.26 0 0" size="0.01"/>
           </body>
         </body>
@@ -128,7 +137,7 @@
           <body name="LH_tibia" pos="0.16 0 0">
             <joint name="LH_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="LH_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
-            <geom name="LH_foot" class="foot" size="0.02" pos="0.26 0 0" mass="0.03"/>
+            <geom name="LH_foot" class="foot" size="0.015" pos="0.26 0 0" mass="0.03"/>
             <site name="LH_foot_site" pos="0.26 0 0" size="0.01"/>
           </body>
         </body>
@@ -146,7 +155,7 @@
           <body name="RF_tibia" pos="0.16 0 0">
             <joint name="RF_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="RF_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
-            <geom name="RF_foot" class="foot" size="0.02" pos="0.26 0 0" mass="0.03"/>
+            <geom name="RF_foot" class="foot" size="0.015" pos="0.26 0 0" mass="0.03"/>
             <site name="RF_foot_site" pos="0.26 0 0" size="0.01"/>
           </body>
         </body>
@@ -164,7 +173,7 @@
           <body name="RM_tibia" pos="0.16 0 0">
             <joint name="RM_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="RM_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
-            <geom name="RM_foot" class="foot" size="0.02" pos="0.26 0 0" mass="0.03"/>
+            <geom name="RM_foot" class="foot" size="0.015" pos="0.26 0 0" mass="0.03"/>
             <site name="RM_foot_site" pos="0.26 0 0" size="0.01"/>
           </body>
         </body>
@@ -182,7 +191,7 @@
           <body name="RH_tibia" pos="0.16 0 0">
             <joint name="RH_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="RH_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
-            <geom name="RH_foot" class="foot" size="0.02" pos="0.26 0 0" mass="0.03"/>
+            <geom name="RH_foot" class="foot" size="0.015" pos="0.26 0 0" mass="0.03"/>
             <site name="RH_foot_site" pos="0.26 0 0" size="0.01"/>
           </body>
         </body>

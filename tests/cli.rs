@@ -36,12 +36,8 @@ fn robots_check_rejects_a_config_with_a_missing_joint() {
     let text = std::fs::read_to_string("configs/robots/hexapod.toml")
         .unwrap()
         .replacen("mjcf/hexapod.xml", &mjcf.display().to_string(), 1);
-    let first_joint = text
-        .lines()
-        .find(|l| l.trim_start().starts_with("joints"))
-        .and_then(|l| l.split('"').nth(1))
-        .unwrap()
-        .to_string();
+    let first_joint = "LF_yaw_joint";
+    assert!(text.contains(first_joint));
     let path = dir.join("bad_hexapod.toml");
     std::fs::write(
         &path,

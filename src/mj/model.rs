@@ -457,6 +457,7 @@ model_arrays! {
     geom_dataid: geom_dataid[c_int; ngeom * 1];
     geom_size: geom_size[f64; ngeom * 3];
     geom_pos: geom_pos[f64; ngeom * 3];
+    geom_margin: geom_margin[f64; ngeom * 1];
     geom_friction: geom_friction[f64; ngeom * 3];
     site_bodyid: site_bodyid[c_int; nsite * 1];
     actuator_trnid: actuator_trnid[c_int; nu * 2];

@@ -38,6 +38,10 @@ pub struct Robot {
     pub termination_bodies: Vec<usize>,
     /// Gait groups as indices into `feet`.
     pub gait_groups: Vec<Vec<usize>>,
+    /// Contact radius of each foot: sphere size plus contact margin, m.
+    pub foot_radii: Vec<f64>,
+    /// Base height at which the nominal pose's lowest foot just touches flat ground, m.
+    pub spawn_height: f64,
 }
 
 impl Robot {
@@ -202,7 +206,11 @@ impl Robot {
             return Err(cx.invalid("gait.offsets", format!("{o} is not in [0, 1)")));
         }
 
-        Ok(Robot {
+        let foot_radii: Vec<f64> = feet
+            .iter()
+            .map(|&g| model.geom_size()[3 * g] + model.geom_margin()[g])
+            .collect();
+        let mut robot = Robot {
             root_qpos_adr: model.jnt_qposadr()[root_joint] as usize,
             root_dof_adr: model.jnt_dofadr()[root_joint] as usize,
             config,
@@ -218,7 +226,23 @@ impl Robot {
             penalized_bodies,
             termination_bodies,
             gait_groups,
-        })
+            foot_radii,
+            spawn_height: 0.0,
+        };
+        robot.spawn_height = robot.touchdown_height();
+        Ok(robot)
+    }
+
+    /// Base height that puts the lowest foot of the nominal pose on z = 0 (feet rigid, level
+    /// base), so a reset starts touching the ground instead of embedded in it.
+    fn touchdown_height(&self) -> f64 {
+        let mut data = Data::new(&self.model);
+        self.place_at(&mut data, [0.0, 0.0, 0.0]);
+        self.feet
+            .iter()
+            .zip(&self.foot_radii)
+            .map(|(&g, r)| r - data.geom_xpos()[g][2])
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Number of actuated joints (the action dimension).
@@ -226,21 +250,18 @@ impl Robot {
         self.joints.len()
     }
 
-    /// Puts the robot at the nominal pose with its base at `base_height_target` above `ground`
-    /// (world z), level, at rest, and recomputes derived quantities.
+    /// Puts the robot at the nominal pose, level and at rest, with its feet touching the
+    /// ground at height `ground` (world z), and recomputes derived quantities.
     pub fn place_standing(&self, data: &mut Data, xy: [f64; 2], ground: f64) {
+        self.place_at(data, [xy[0], xy[1], ground + self.spawn_height]);
+    }
+
+    /// Nominal pose with the base at `base` (world), level, at rest.
+    pub fn place_at(&self, data: &mut Data, base: [f64; 3]) {
         data.reset(&self.model);
         let qpos = data.qpos_mut();
         let r = self.root_qpos_adr;
-        qpos[r..r + 7].copy_from_slice(&[
-            xy[0],
-            xy[1],
-            ground + self.config.base_height_target,
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-        ]);
+        qpos[r..r + 7].copy_from_slice(&[base[0], base[1], base[2], 1.0, 0.0, 0.0, 0.0]);
         for (slot, q0) in self.joints.iter().zip(&self.config.nominal_pose) {
             qpos[slot.qpos_adr] = *q0;
         }
