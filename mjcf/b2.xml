@@ -59,6 +59,10 @@
 <mujoco model="b2">
   <compiler angle="radian" inertiafromgeom="true" autolimits="true"/>
   <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>
+  <!-- Per-env scratch (contacts, constraints, stack). MuJoCo's default arena is ~14 MB per
+       mjData; standing uses ~50 KB and rough-terrain walking far less than 1 MB, so 1 MB keeps
+       thousands of envs in memory. An overflow is a counted CONTACTFULL/CNSTRFULL warning. -->
+  <size memory="1M"/>
 
   <default>
     <!-- robot geoms: contype 1 / conaffinity 0, so they never collide with each other but do

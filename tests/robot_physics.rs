@@ -60,6 +60,16 @@ fn every_robot_loads_with_the_mass_in_its_header() {
     }
 }
 
+/// Thousands of envs must fit in memory: each model caps MuJoCo's per-data arena.
+#[test]
+fn every_robot_data_block_stays_small() {
+    for name in ROBOTS {
+        let robot = load(name);
+        let bytes = Data::new(&robot.model).bytes();
+        assert!(bytes < 2 << 20, "{name}: {bytes} bytes per mjData");
+    }
+}
+
 fn deepest_penetration(data: &Data) -> f64 {
     data.contacts().iter().map(|c| c.dist).fold(0.0, f64::min)
 }

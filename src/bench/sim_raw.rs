@@ -87,6 +87,7 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
         "seconds": elapsed,
         "physics_steps_per_s": steps as f64 / elapsed,
         "bytes_per_env": datas[0].bytes(),
+        "arena_high_water_bytes": datas.iter().map(Data::arena_high_water).max().unwrap_or(0),
         "unstable_steps": unstable,
         "mujoco_version": mj::linked_version_string(),
     }))

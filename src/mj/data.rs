@@ -237,6 +237,13 @@ impl Data {
         (d.nbuffer + d.narena).max(0) as usize
     }
 
+    /// Largest arena use (contacts, constraints, stack) seen since the last reset, bytes:
+    /// what a model's `<size memory="..."/>` must cover.
+    pub fn arena_high_water(&self) -> usize {
+        let d = self.raw();
+        (d.maxuse_arena + d.maxuse_stack).max(0) as usize
+    }
+
     /// Simulation time, s.
     pub fn time(&self) -> f64 {
         self.raw().time
