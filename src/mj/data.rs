@@ -1,7 +1,7 @@
 use std::ffi::c_int;
 use std::ptr::NonNull;
 
-use super::{MjError, Model, sys};
+use super::{MjError, Model, ObjKind, sys};
 
 /// One contact as MuJoCo reports it (`mjContact`): `dist` < 0 is penetration, `frame[0..3]`
 /// the normal, `geom` the two geoms.
@@ -131,6 +131,10 @@ impl Data {
             "this data block was made for a model of another shape than {}",
             model.source().display()
         );
+    }
+
+    pub(super) fn as_mut_ptr(&mut self) -> *mut sys::mjData {
+        self.ptr.as_ptr()
     }
 
     fn raw(&self) -> &sys::mjData {
@@ -292,6 +296,33 @@ impl Data {
                 self.ptr.as_ptr(),
                 i as c_int,
                 out.as_mut_ptr(),
+            )
+        };
+        out
+    }
+
+    /// Velocity of a body, geom or site: (angular, linear), in the world frame (or the object's
+    /// own frame when `local`), from the last forward pass (`mj_objectVelocity`).
+    pub fn object_velocity(&self, model: &Model, kind: ObjKind, id: usize, local: bool) -> [f64; 6] {
+        self.check(model);
+        let count = match kind {
+            ObjKind::Body => model.nbody(),
+            ObjKind::Geom => model.ngeom(),
+            ObjKind::Site => model.nsite(),
+            other => panic!("object_velocity: {} has no pose", other.label()),
+        };
+        assert!(id < count, "{} {id} out of range", kind.label());
+        let mut out = [0.0; 6];
+        // SAFETY: kind is a body/geom/site kind and id is in range (checked); out has the 6
+        // values MuJoCo writes.
+        unsafe {
+            sys::mj_objectVelocity(
+                model.as_ptr(),
+                self.ptr.as_ptr(),
+                kind.raw() as c_int,
+                id as c_int,
+                out.as_mut_ptr(),
+                local as c_int,
             )
         };
         out

@@ -18,7 +18,7 @@ pub enum ObjKind {
 }
 
 impl ObjKind {
-    fn raw(self) -> sys::mjtObj {
+    pub(super) fn raw(self) -> sys::mjtObj {
         match self {
             ObjKind::Body => sys::mjtObj_mjOBJ_BODY,
             ObjKind::Joint => sys::mjtObj_mjOBJ_JOINT,
@@ -368,6 +368,15 @@ impl Model {
         assert!(key < m.nkey as usize, "keyframe {key} out of range");
         // SAFETY: key_qpos holds nkey * nq values; key < nkey was checked above.
         unsafe { std::slice::from_raw_parts(m.key_qpos.add(key * nq), nq) }
+    }
+
+    /// Recomputes the constants MuJoCo derives from masses and geometry at compile time
+    /// (subtree masses, inverse weights, ...) after a physical parameter changed.
+    pub fn recompute_constants(&mut self) {
+        let mut scratch = super::Data::new(self);
+        // SAFETY: the model is exclusively borrowed and scratch was made for it; mj_setConst
+        // writes only derived model fields and the scratch data.
+        unsafe { sys::mj_setConst(self.ptr.as_ptr(), scratch.as_mut_ptr()) };
     }
 
     /// Heightfield `i`.

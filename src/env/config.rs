@@ -1,0 +1,315 @@
+use serde::{Deserialize, Serialize};
+
+/// The environment's settings. Every key has a default (legged_gym's or the paper's); a TOML
+/// table `[env]` in a training config overrides any subset, and unknown keys are errors.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Number of parallel envs.
+    pub num_envs: usize,
+    /// Physics substeps per policy step (sim dt 0.005 s x 4 = 50 Hz policy).
+    pub decimation: usize,
+    /// Episode length, s; reaching it is a timeout (bootstrapped), not a failure.
+    pub episode_length_s: f64,
+    /// Seed of every per-env random stream.
+    pub seed: u64,
+    /// Which observation blocks the actor sees, in order (see [`super::ObsBlock`]).
+    pub actor_obs: Vec<super::ObsBlock>,
+    /// Which observation blocks the critic sees, in order.
+    pub critic_obs: Vec<super::ObsBlock>,
+    pub obs: ObsConfig,
+    pub commands: CommandConfig,
+    pub rewards: RewardScales,
+    pub gait: GaitRewardConfig,
+    pub randomization: RandomizationConfig,
+    pub termination: TerminationConfig,
+    /// Actions are clipped to +-this before scaling.
+    pub clip_actions: f64,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        use super::ObsBlock::*;
+        EnvConfig {
+            num_envs: 512,
+            decimation: 4,
+            episode_length_s: 20.0,
+            seed: 1,
+            actor_obs: vec![Proprio, Commands, GaitClock],
+            critic_obs: vec![Proprio, Commands, GaitClock, Privileged],
+            obs: ObsConfig::default(),
+            commands: CommandConfig::default(),
+            rewards: RewardScales::default(),
+            gait: GaitRewardConfig::default(),
+            randomization: RandomizationConfig::default(),
+            termination: TerminationConfig::default(),
+            clip_actions: 100.0,
+        }
+    }
+}
+
+/// Observation scales and noise (legged_gym's defaults).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObsConfig {
+    /// Scale of the base linear velocity.
+    pub lin_vel_scale: f64,
+    /// Scale of the base angular velocity.
+    pub ang_vel_scale: f64,
+    /// Scale of q - q0.
+    pub dof_pos_scale: f64,
+    /// Scale of qdot.
+    pub dof_vel_scale: f64,
+    /// Scale of the height scan.
+    pub height_scale: f64,
+    /// Add uniform noise to the actor's proprioception and scan.
+    pub noise: bool,
+    /// Multiplies every noise amplitude below.
+    pub noise_level: f64,
+    /// Noise amplitudes in observation units before scaling.
+    pub noise_lin_vel: f64,
+    pub noise_ang_vel: f64,
+    pub noise_gravity: f64,
+    pub noise_dof_pos: f64,
+    pub noise_dof_vel: f64,
+    pub noise_height: f64,
+    /// Observations are clipped to +-this.
+    pub clip: f64,
+}
+
+impl Default for ObsConfig {
+    fn default() -> Self {
+        ObsConfig {
+            lin_vel_scale: 2.0,
+            ang_vel_scale: 0.25,
+            dof_pos_scale: 1.0,
+            dof_vel_scale: 0.05,
+            height_scale: 5.0,
+            noise: true,
+            noise_level: 1.0,
+            noise_lin_vel: 0.1,
+            noise_ang_vel: 0.2,
+            noise_gravity: 0.05,
+            noise_dof_pos: 0.01,
+            noise_dof_vel: 1.5,
+            noise_height: 0.1,
+            clip: 100.0,
+        }
+    }
+}
+
+/// Velocity commands (legged_gym's heading mode).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommandConfig {
+    /// Forward velocity range, m/s.
+    pub lin_vel_x: [f64; 2],
+    /// Sideways velocity range, m/s.
+    pub lin_vel_y: [f64; 2],
+    /// Yaw-rate range, rad/s (ignored in heading mode, which derives it).
+    pub ang_vel_yaw: [f64; 2],
+    /// Heading range, rad (heading mode).
+    pub heading: [f64; 2],
+    /// Derive the yaw rate from a heading target: clip(0.5 * heading error, +-1).
+    pub heading_command: bool,
+    /// Commands are resampled every this many seconds.
+    pub resampling_time_s: f64,
+    /// xy commands with a norm below this are zeroed (standing still is a command too).
+    pub zero_below: f64,
+}
+
+impl Default for CommandConfig {
+    fn default() -> Self {
+        CommandConfig {
+            lin_vel_x: [-1.0, 1.0],
+            lin_vel_y: [-1.0, 1.0],
+            ang_vel_yaw: [-1.0, 1.0],
+            heading: [-std::f64::consts::PI, std::f64::consts::PI],
+            heading_command: true,
+            resampling_time_s: 10.0,
+            zero_below: 0.2,
+        }
+    }
+}
+
+/// Reward scales; each term is multiplied by its scale and by the policy dt. Zero disables a
+/// term (it is then not computed). Penalties have negative scales. Defaults: the paper's table;
+/// where the table prints a norm, the term is legged_gym's squared form, whose scales the
+/// table uses.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardScales {
+    /// exp(-|v_cmd,xy - v_xy|^2 / sigma).
+    pub tracking_lin_vel: f64,
+    /// exp(-(w_cmd,z - w_z)^2 / sigma).
+    pub tracking_ang_vel: f64,
+    /// v_z^2.
+    pub lin_vel_z: f64,
+    /// |w_xy|^2.
+    pub ang_vel_xy: f64,
+    /// (h - h_target)^2.
+    pub base_height: f64,
+    /// |tau|^2.
+    pub torques: f64,
+    /// |qddot|^2.
+    pub dof_acc: f64,
+    /// |a_t - a_{t-1}|^2.
+    pub action_rate: f64,
+    /// Number of penalized bodies touching the ground.
+    pub collision: f64,
+    /// sum max(|tau| - tau_limit * soft_torque_limit, 0).
+    pub torque_limits: f64,
+    /// sum max(|qdot| - qdot_limit, 0).
+    pub dof_vel_limits: f64,
+    /// sum over feet max(|f| - f_limit, 0).
+    pub feet_contact_forces: f64,
+    /// Stage 1: sum (1 - C_i) exp(-|F_i|^2 / sigma_cf).
+    pub swing_force_tracking: f64,
+    /// Stage 1: sum C_i exp(-|v_xy,i|^2 / sigma_cv).
+    pub stance_velocity_tracking: f64,
+    /// Stage 1: sum |p_des,xy - p_xy|^2 (Raibert heuristic).
+    pub raibert_footswing: f64,
+    /// Stage 1: sum (h_target - z_foot)^2 (1 - C_i).
+    pub swing_height: f64,
+    /// Stage 2: scale of the discriminator's style reward, added by the learner.
+    pub style: f64,
+    /// Width of the tracking kernels.
+    pub tracking_sigma: f64,
+    /// Clip the summed reward at zero (legged_gym's `only_positive_rewards`).
+    pub only_positive: bool,
+}
+
+impl Default for RewardScales {
+    fn default() -> Self {
+        RewardScales {
+            tracking_lin_vel: 1.0,
+            tracking_ang_vel: 0.8,
+            lin_vel_z: -2.0,
+            ang_vel_xy: -0.05,
+            base_height: -0.2,
+            torques: -1e-5,
+            dof_acc: -2.5e-7,
+            action_rate: -0.01,
+            collision: -0.1,
+            torque_limits: -0.01,
+            dof_vel_limits: -0.1,
+            feet_contact_forces: -0.02,
+            swing_force_tracking: 4.0,
+            stance_velocity_tracking: 4.0,
+            raibert_footswing: -10.0,
+            swing_height: -2.0,
+            style: 1.0,
+            tracking_sigma: 0.15,
+            only_positive: false,
+        }
+    }
+}
+
+/// Parameters of the stage-1 gait terms (Walk These Ways).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaitRewardConfig {
+    /// Smoothing of the desired-contact square wave (std of the normal CDF, cycles).
+    pub kappa: f64,
+    /// Force kernel width, N^2.
+    pub sigma_force: f64,
+    /// Foot-velocity kernel width, (m/s)^2.
+    pub sigma_velocity: f64,
+    /// Peak swing height above the foot radius, m.
+    pub swing_height: f64,
+    /// Joint velocity limit for the dof_vel_limits term, rad/s.
+    pub joint_velocity_limit: f64,
+    /// Fraction of the torque limit above which torque_limits penalizes.
+    pub soft_torque_limit: f64,
+    /// Foot force above which feet_contact_forces penalizes, N; 0 = the robot's weight.
+    pub max_contact_force: f64,
+}
+
+impl Default for GaitRewardConfig {
+    fn default() -> Self {
+        GaitRewardConfig {
+            kappa: 0.07,
+            sigma_force: 100.0,
+            sigma_velocity: 10.0,
+            swing_height: 0.08,
+            joint_velocity_limit: 20.0,
+            soft_torque_limit: 0.95,
+            max_contact_force: 0.0,
+        }
+    }
+}
+
+/// Domain randomization (the paper's table), resampled per env at reset.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RandomizationConfig {
+    /// Master switch.
+    pub enabled: bool,
+    /// Link mass multiplier range.
+    pub link_mass: [f64; 2],
+    /// Payload added to the base, kg.
+    pub payload_mass: [f64; 2],
+    /// Payload position offset from the base centre of mass, m, per axis.
+    pub payload_offset: f64,
+    /// Ground friction coefficient range.
+    pub friction: [f64; 2],
+    /// Motor strength multiplier range.
+    pub motor_strength: [f64; 2],
+    /// Kp multiplier range.
+    pub kp: [f64; 2],
+    /// Kd multiplier range.
+    pub kd: [f64; 2],
+    /// Initial joint position multiplier range (of the nominal pose).
+    pub initial_joint_pos: [f64; 2],
+    /// Initial base velocity range, m/s and rad/s, per axis (+-).
+    pub initial_base_vel: f64,
+    /// Base xy velocity kicks: interval, s (0 disables).
+    pub push_interval_s: f64,
+    /// Largest kick per axis, m/s.
+    pub max_push_vel: f64,
+    /// Randomized model copies (masses, payload, friction live in the model): envs draw one at
+    /// every reset. More copies, more variety, more memory.
+    pub model_pool: usize,
+}
+
+impl Default for RandomizationConfig {
+    fn default() -> Self {
+        RandomizationConfig {
+            enabled: true,
+            link_mass: [0.8, 1.2],
+            payload_mass: [0.0, 5.0],
+            payload_offset: 0.1,
+            friction: [0.05, 2.75],
+            motor_strength: [0.8, 1.2],
+            kp: [0.8, 1.2],
+            kd: [0.8, 1.2],
+            initial_joint_pos: [0.5, 1.5],
+            initial_base_vel: 0.5,
+            push_interval_s: 15.0,
+            max_push_vel: 1.0,
+            model_pool: 16,
+        }
+    }
+}
+
+/// When an episode ends early.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct TerminationConfig {
+    /// Roll or pitch beyond this ends the episode, rad.
+    pub max_tilt: f64,
+    /// End the episode when a termination body touches the ground.
+    pub on_base_contact: bool,
+    /// Joint or base speeds beyond this count as a physics blow-up (reset, counted).
+    pub max_speed: f64,
+}
+
+impl Default for TerminationConfig {
+    fn default() -> Self {
+        TerminationConfig {
+            max_tilt: 1.0,
+            on_base_contact: true,
+            max_speed: 1.0e3,
+        }
+    }
+}
