@@ -11,3 +11,4 @@ pub mod control;
 pub mod math;
 pub mod mj;
 pub mod robot;
+pub mod terrain;

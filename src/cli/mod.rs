@@ -2,6 +2,7 @@
 
 mod bench;
 mod robots;
+mod terrain;
 
 use std::process::ExitCode;
 
@@ -22,6 +23,8 @@ pub enum Command {
     /// Measure speeds; the last line printed is a JSON object.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Generate a terrain preset: summary, shaded PNG, MuJoCo ray-cast check.
+    Terrain(terrain::TerrainArgs),
 }
 
 /// Runs one parsed command line.
@@ -29,5 +32,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Robots(args) => robots::run(args),
         Command::Bench(cmd) => bench::run(cmd),
+        Command::Terrain(args) => terrain::run(args),
     }
 }

@@ -1,0 +1,37 @@
+//! Procedural terrain: generators, the height grid, MuJoCo heightfield conversion, exact
+//! height queries and scans, the level curriculum, and a PNG for people.
+//!
+//! Layout and conventions: [`TerrainConfig`] (tiles, levels along +x, types along +y) and
+//! DESIGN.md sections 4 and 5 (MuJoCo's heightfield order and the paper's level ranges).
+
+mod check;
+mod config;
+mod curriculum;
+mod error;
+mod font;
+mod generate;
+mod grid;
+mod kind;
+mod mujoco;
+mod query;
+mod render;
+mod scan;
+
+pub use check::{FLOOR_ONLY_MJCF, RayCheck, Riser, ray_check, riser_profile};
+pub use config::{
+    DiscreteParams, GridSpec, MAX_SAMPLES, Proportions, RoughSlopeParams, SlopeParams,
+    StairParams, TerrainConfig, WaveParams,
+};
+pub use curriculum::{
+    Cell, Curriculum, CurriculumConfig, Move, PromotionRule, ResetStats, TypeLevel,
+};
+pub use error::TerrainError;
+pub use grid::{HeightGrid, Tile, tile_seed};
+pub use kind::TerrainType;
+pub use mujoco::{
+    FLOOR_NAME, MIN_ELEVATION, Placement, TERRAIN_NAME, TerrainHandle, terrain_mjcf,
+    terrain_model, write_heights,
+};
+pub use query::cell_height;
+pub use render::{PngOptions, render_png};
+pub use scan::{HeightScan, ScanConfig, ScanMode};
