@@ -12,7 +12,11 @@ use crate::terrain::{
 #[derive(Debug, Args)]
 pub struct TerrainArgs {
     /// Terrain preset (TOML).
-    #[arg(long, value_name = "PATH.toml", default_value = "terrains/curriculum.toml")]
+    #[arg(
+        long,
+        value_name = "PATH.toml",
+        default_value = "terrains/curriculum.toml"
+    )]
     pub preset: PathBuf,
     /// Seed of the generators (overrides the preset's `seed`).
     #[arg(long)]
@@ -74,14 +78,23 @@ pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
         for t in grid.tiles() {
             println!(
                 "  tile level {} column {} {:<16} value {:.4} origin ({:.3}, {:.3}, {:.3})",
-                t.level, t.column, t.kind.name(), t.value, t.origin[0], t.origin[1], t.origin[2]
+                t.level,
+                t.column,
+                t.kind.name(),
+                t.value,
+                t.origin[0],
+                t.origin[1],
+                t.origin[2]
             );
         }
     }
     if let Some(path) = &args.png {
         let title = format!(
             "gaitforge terrain: {}  seed {seed}",
-            args.preset.file_name().unwrap_or_default().to_string_lossy()
+            args.preset
+                .file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
         );
         let (w, h) = render_png(
             &grid,
@@ -96,8 +109,11 @@ pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
     let mut ok = true;
     if let Some(rays) = args.check_mujoco {
         let t = Instant::now();
-        let (model, handle) =
-            terrain_model(FLOOR_ONLY_MJCF, &grid, std::path::Path::new("<floor-only scene>"))?;
+        let (model, handle) = terrain_model(
+            FLOOR_ONLY_MJCF,
+            &grid,
+            std::path::Path::new("<floor-only scene>"),
+        )?;
         let load_s = t.elapsed().as_secs_f64();
         let check = ray_check(&model, handle, &grid, rays, seed ^ 0x5eed);
         println!(

@@ -129,7 +129,11 @@ pub fn riser_profile(
     let run = (cross(0.9)? - cross(0.1)?).abs() / 0.8;
     let max_slope = prof
         .windows(2)
-        .map(|p| ((p[1].1 - p[0].1).abs() / (p[1].0 - p[0].0)).atan().to_degrees())
+        .map(|p| {
+            ((p[1].1 - p[0].1).abs() / (p[1].0 - p[0].0))
+                .atan()
+                .to_degrees()
+        })
         .fold(0.0, f64::max);
     Some(Riser {
         kind: tile.kind,

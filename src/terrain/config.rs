@@ -297,7 +297,10 @@ impl TerrainConfig {
 
     /// Reads a preset and applies `key=value` overrides (dotted keys, TOML values; a value
     /// that is not TOML is taken as a string), then validates.
-    pub fn from_path_with(path: &Path, overrides: &[String]) -> Result<TerrainConfig, TerrainError> {
+    pub fn from_path_with(
+        path: &Path,
+        overrides: &[String],
+    ) -> Result<TerrainConfig, TerrainError> {
         let text = std::fs::read_to_string(path).map_err(|source| TerrainError::Read {
             path: path.to_path_buf(),
             source,
@@ -368,7 +371,10 @@ impl TerrainConfig {
             return Err(bad("levels", format!("{} is outside 1..=100", self.levels)));
         }
         if !(1..=100).contains(&self.columns) {
-            return Err(bad("columns", format!("{} is outside 1..=100", self.columns)));
+            return Err(bad(
+                "columns",
+                format!("{} is outside 1..=100", self.columns),
+            ));
         }
         if !(1.0..=100.0).contains(&self.tile_size) {
             return Err(bad(
@@ -475,10 +481,20 @@ impl TerrainConfig {
             Ok(r)
         };
         let slope = range("slope.angle_deg", self.slope.angle_deg, 0.0, 60.0)?;
-        let rough = range("rough_slope.angle_deg", self.rough_slope.angle_deg, 0.0, 60.0)?;
+        let rough = range(
+            "rough_slope.angle_deg",
+            self.rough_slope.angle_deg,
+            0.0,
+            60.0,
+        )?;
         let up = range("stairs_up.height", self.stairs_up.height, 0.001, 1.0)?;
         let down = range("stairs_down.height", self.stairs_down.height, 0.001, 1.0)?;
-        let straight = range("stairs_straight.height", self.stairs_straight.height, 0.001, 1.0)?;
+        let straight = range(
+            "stairs_straight.height",
+            self.stairs_straight.height,
+            0.001,
+            1.0,
+        )?;
         let waves = range("waves.amplitude", self.waves.amplitude, 0.0, 2.0)?;
         let discrete = range("discrete.height", self.discrete.height, 0.0, 1.0)?;
         if !(0.0..=0.5).contains(&self.rough_slope.noise) {
@@ -633,7 +649,9 @@ mod tests {
         assert!(e.contains("t.toml") && e.contains("tile_sise"), "{e}");
         let e = parse("[proportions]\nlava = 1.0").unwrap_err().to_string();
         assert!(e.contains("lava"), "{e}");
-        let e = parse("[waves]\namplitude = [0.2, 0.5]\nperiod = 3").unwrap_err().to_string();
+        let e = parse("[waves]\namplitude = [0.2, 0.5]\nperiod = 3")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("period"), "{e}");
     }
 
@@ -646,7 +664,10 @@ mod tests {
             ("levels = 0", "levels"),
             ("platform_size = 9.0", "platform_size"),
             ("[proportions]\nwaves = -1.0", "proportions.waves"),
-            ("columns = 1\n[proportions]\nslope = 1.0\nwaves = 0.1", "proportions.waves"),
+            (
+                "columns = 1\n[proportions]\nslope = 1.0\nwaves = 0.1",
+                "proportions.waves",
+            ),
             ("[waves]\nwavelength = 3.0", "waves.wavelength"),
             ("horizontal_scale = 0.005", "horizontal_scale"),
             ("[curriculum]\ntracking_up = 1.5", "curriculum.tracking_up"),

@@ -86,14 +86,23 @@ impl CurriculumConfig {
         if self.tracking_down > self.tracking_up {
             return Err(bad(
                 "tracking_down",
-                format!("{} is above tracking_up {}", self.tracking_down, self.tracking_up),
+                format!(
+                    "{} is above tracking_up {}",
+                    self.tracking_down, self.tracking_up
+                ),
             ));
         }
         if !(self.distance_up.is_finite() && self.distance_up > 0.0) {
-            return Err(bad("distance_up", format!("{} must be positive", self.distance_up)));
+            return Err(bad(
+                "distance_up",
+                format!("{} must be positive", self.distance_up),
+            ));
         }
         if !(0.0..=1.0).contains(&self.distance_down) {
-            return Err(bad("distance_down", format!("{} is outside [0, 1]", self.distance_down)));
+            return Err(bad(
+                "distance_down",
+                format!("{} is outside [0, 1]", self.distance_down),
+            ));
         }
         Ok(())
     }
@@ -219,7 +228,10 @@ impl Curriculum {
         let (up, down) = match c.rule {
             PromotionRule::Distance => {
                 let up = stats.distance > c.distance_up * self.tile_size;
-                (up, !up && stats.distance < c.distance_down * stats.commanded_distance)
+                (
+                    up,
+                    !up && stats.distance < c.distance_down * stats.commanded_distance,
+                )
             }
             PromotionRule::Tracking => {
                 let up = stats.tracking > c.tracking_up;

@@ -69,7 +69,13 @@ pub fn text_height(scale: usize) -> usize {
 }
 
 /// Calls `plot(x, y)` for every lit pixel of `text` with its top-left corner at (x0, y0).
-pub fn draw_text(text: &str, x0: usize, y0: usize, scale: usize, mut plot: impl FnMut(usize, usize)) {
+pub fn draw_text(
+    text: &str,
+    x0: usize,
+    y0: usize,
+    scale: usize,
+    mut plot: impl FnMut(usize, usize),
+) {
     for (i, c) in text.chars().enumerate() {
         let rows = glyph(c);
         for (ry, bits) in rows.iter().enumerate() {

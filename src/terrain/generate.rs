@@ -73,7 +73,13 @@ fn add_noise(spec: &GridSpec, rng: &mut ChaCha8Rng, out: &mut [f32]) {
     let a = spec.rough_noise;
     let nc = n / s + 1;
     let coarse: Vec<f64> = (0..nc * nc)
-        .map(|_| if a > 0.0 { rng.random_range(-a..=a) } else { 0.0 })
+        .map(|_| {
+            if a > 0.0 {
+                rng.random_range(-a..=a)
+            } else {
+                0.0
+            }
+        })
         .collect();
     for m in 0..n {
         let (mi, fm) = (m / s, (m % s) as f64 / s as f64);
@@ -139,7 +145,10 @@ fn discrete(spec: &GridSpec, height: f64, rng: &mut ChaCha8Rng, out: &mut [f32])
     let n = spec.tile_cells;
     out.fill(0.0);
     let levels = [-height, -height / 2.0, height / 2.0, height];
-    let (lo, hi) = (spec.discrete_min_cells as u32, spec.discrete_max_cells as u32);
+    let (lo, hi) = (
+        spec.discrete_min_cells as u32,
+        spec.discrete_max_cells as u32,
+    );
     for _ in 0..spec.discrete_count {
         let wx = rng.random_range(lo..=hi) as usize;
         let wy = rng.random_range(lo..=hi) as usize;

@@ -25,6 +25,7 @@ pub struct Tile {
 
 /// The whole terrain as a regular height grid, in MuJoCo's heightfield order: `heights[r * nx
 /// + c]` is the height of the sample at world (x0 + c h, y0 + r h), row r along +y.
+///
 /// World x = y = 0 is the inner corner of the border (legged_gym's layout).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeightGrid {

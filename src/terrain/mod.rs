@@ -19,8 +19,8 @@ mod scan;
 
 pub use check::{FLOOR_ONLY_MJCF, RayCheck, Riser, ray_check, riser_profile};
 pub use config::{
-    DiscreteParams, GridSpec, MAX_SAMPLES, Proportions, RoughSlopeParams, SlopeParams,
-    StairParams, TerrainConfig, WaveParams,
+    DiscreteParams, GridSpec, MAX_SAMPLES, Proportions, RoughSlopeParams, SlopeParams, StairParams,
+    TerrainConfig, WaveParams,
 };
 pub use curriculum::{
     Cell, Curriculum, CurriculumConfig, Move, PromotionRule, ResetStats, TypeLevel,
@@ -29,8 +29,8 @@ pub use error::TerrainError;
 pub use grid::{HeightGrid, Tile, tile_seed};
 pub use kind::TerrainType;
 pub use mujoco::{
-    FLOOR_NAME, MIN_ELEVATION, Placement, TERRAIN_NAME, TerrainHandle, terrain_mjcf,
-    terrain_model, write_heights,
+    FLOOR_NAME, MIN_ELEVATION, Placement, TERRAIN_NAME, TerrainHandle, terrain_mjcf, terrain_model,
+    write_heights,
 };
 pub use query::cell_height;
 pub use render::{PngOptions, render_png};

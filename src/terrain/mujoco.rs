@@ -63,7 +63,11 @@ fn start_tags(xml: &str) -> Result<Vec<Tag<'_>>, String> {
         }
         // A start tag: name, then attributes name="value" or name='value'.
         let mut j = start + 1;
-        while j < bytes.len() && !bytes[j].is_ascii_whitespace() && bytes[j] != b'>' && bytes[j] != b'/' {
+        while j < bytes.len()
+            && !bytes[j].is_ascii_whitespace()
+            && bytes[j] != b'>'
+            && bytes[j] != b'/'
+        {
             j += 1;
         }
         let name = &xml[start + 1..j];
@@ -76,12 +80,24 @@ fn start_tags(xml: &str) -> Result<Vec<Tag<'_>>, String> {
                 return Err(format!("unterminated tag <{name}> at byte {start}"));
             }
             if bytes[j] == b'>' {
-                tags.push(Tag { start, end: j + 1, name, attrs, self_closing: false });
+                tags.push(Tag {
+                    start,
+                    end: j + 1,
+                    name,
+                    attrs,
+                    self_closing: false,
+                });
                 i = j + 1;
                 break;
             }
             if xml[j..].starts_with("/>") {
-                tags.push(Tag { start, end: j + 2, name, attrs, self_closing: true });
+                tags.push(Tag {
+                    start,
+                    end: j + 2,
+                    name,
+                    attrs,
+                    self_closing: true,
+                });
                 i = j + 2;
                 break;
             }
@@ -100,7 +116,9 @@ fn start_tags(xml: &str) -> Result<Vec<Tag<'_>>, String> {
             while j < bytes.len() && bytes[j].is_ascii_whitespace() {
                 j += 1;
             }
-            let quote = *bytes.get(j).ok_or_else(|| format!("unterminated tag <{name}>"))?;
+            let quote = *bytes
+                .get(j)
+                .ok_or_else(|| format!("unterminated tag <{name}>"))?;
             if quote != b'"' && quote != b'\'' {
                 return Err(format!("attribute `{key}` of <{name}> is not quoted"));
             }
@@ -151,7 +169,11 @@ impl Placement {
 /// Replaces the floor plane of `robot_xml` by the grid's heightfield (see the module doc).
 /// `source` names the document in errors. Attributes of the floor other than its name, type,
 /// size and (zero) position carry over (friction, condim, solref, rgba, class, ...).
-pub fn terrain_mjcf(robot_xml: &str, grid: &HeightGrid, source: &Path) -> Result<String, TerrainError> {
+pub fn terrain_mjcf(
+    robot_xml: &str,
+    grid: &HeightGrid,
+    source: &Path,
+) -> Result<String, TerrainError> {
     let err = |reason: String| TerrainError::Mjcf {
         path: source.to_path_buf(),
         reason,
@@ -181,7 +203,9 @@ pub fn terrain_mjcf(robot_xml: &str, grid: &HeightGrid, source: &Path) -> Result
         )));
     }
     if !floor.self_closing {
-        return Err(err(format!("<geom name=\"{FLOOR_NAME}\"> must be a self-closing element")));
+        return Err(err(format!(
+            "<geom name=\"{FLOOR_NAME}\"> must be a self-closing element"
+        )));
     }
     for key in ["quat", "euler", "axisangle", "xyaxes", "zaxis", "fromto"] {
         if attr(floor, key).is_some() {
@@ -205,7 +229,9 @@ pub fn terrain_mjcf(robot_xml: &str, grid: &HeightGrid, source: &Path) -> Result
         .find(|t| t.name == "worldbody")
         .ok_or_else(|| err("no <worldbody>".into()))?;
     if floor.start < worldbody.start {
-        return Err(err(format!("<geom name=\"{FLOOR_NAME}\"> is not inside <worldbody>")));
+        return Err(err(format!(
+            "<geom name=\"{FLOOR_NAME}\"> is not inside <worldbody>"
+        )));
     }
 
     let p = Placement::of(grid);
@@ -234,7 +260,10 @@ pub fn terrain_mjcf(robot_xml: &str, grid: &HeightGrid, source: &Path) -> Result
     out.replace_range(floor.start..floor.end, &geom);
     match tags.iter().find(|t| t.name == "asset") {
         Some(a) if a.self_closing => {
-            out.replace_range(a.start..a.end, &format!("<asset>\n    {hfield}\n  </asset>"));
+            out.replace_range(
+                a.start..a.end,
+                &format!("<asset>\n    {hfield}\n  </asset>"),
+            );
         }
         Some(a) => out.insert_str(a.end, &format!("\n    {hfield}")),
         None => out.insert_str(

@@ -38,8 +38,8 @@ impl Image {
     fn blend(&mut self, x: usize, y: usize, c: [u8; 3], alpha: f64) {
         if x < self.w && y < self.h {
             let i = 3 * (y * self.w + x);
-            for k in 0..3 {
-                let v = self.rgb[i + k] as f64 * (1.0 - alpha) + c[k] as f64 * alpha;
+            for (k, &ck) in c.iter().enumerate() {
+                let v = self.rgb[i + k] as f64 * (1.0 - alpha) + ck as f64 * alpha;
                 self.rgb[i + k] = v.round() as u8;
             }
         }
@@ -145,8 +145,7 @@ pub fn render_png(
     // Shaded relief: Lambert light from the upper left of the image (-x, +y), 45 degrees up.
     let light = {
         let l = [-1.0, 1.0, std::f64::consts::SQRT_2];
-        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) as f64;
-        let n = n.sqrt();
+        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
         [l[0] / n, l[1] / n, l[2] / n]
     };
     let d = 2.0 * f as f64 * h;
@@ -191,7 +190,13 @@ pub fn render_png(
         for dy in -3i64..=3 {
             for dx in -3i64..=3 {
                 let r2 = dx * dx + dy * dy;
-                let c = if r2 <= 4 { [255, 255, 255] } else if r2 <= 10 { [0, 0, 0] } else { continue };
+                let c = if r2 <= 4 {
+                    [255, 255, 255]
+                } else if r2 <= 10 {
+                    [0, 0, 0]
+                } else {
+                    continue;
+                };
                 img.set((cx as i64 + dx) as usize, (cy as i64 + dy) as usize, c);
             }
         }
@@ -204,13 +209,25 @@ pub fn render_png(
     for level in 0..spec.levels {
         let text = format!("L{level}");
         let cx = left + to_px(b + level * n + n / 2);
-        img.text(&text, cx - text_width(&text, scale) / 2, line + 4, scale, [230, 230, 230]);
+        img.text(
+            &text,
+            cx - text_width(&text, scale) / 2,
+            line + 4,
+            scale,
+            [230, 230, 230],
+        );
     }
     for (column, &kind) in spec.column_types.iter().enumerate() {
         let text = label_of(kind);
         let cy = grid_y(b + column * n + n / 2);
         let x = left - 12 - text_width(&text, scale);
-        img.text(&text, x, cy - text_height(scale) / 2, scale, [230, 230, 230]);
+        img.text(
+            &text,
+            x,
+            cy - text_height(scale) / 2,
+            scale,
+            [230, 230, 230],
+        );
     }
     img.text(&opts.title.to_uppercase(), 12, 6, scale, [255, 255, 255]);
     // Legend: colour bar and scale.
@@ -225,7 +242,13 @@ pub fn render_png(
     let lo_t = format!("{lo:.2} M");
     let hi_t = format!("{hi:.2} M");
     img.text(&lo_t, left, bar_y + 18, scale, [230, 230, 230]);
-    img.text(&hi_t, left + bar_w - text_width(&hi_t, scale), bar_y + 18, scale, [230, 230, 230]);
+    img.text(
+        &hi_t,
+        left + bar_w - text_width(&hi_t, scale),
+        bar_y + 18,
+        scale,
+        [230, 230, 230],
+    );
     let px_t = format!(
         "1 PX = {:.3} M, CELL {:.3} M, +X = LEVEL, +Y = TYPE",
         f as f64 * h,

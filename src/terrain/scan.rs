@@ -58,17 +58,26 @@ impl ScanConfig {
             reason,
         };
         if !(self.spacing.is_finite() && self.spacing > 0.0) {
-            return Err(bad("spacing", format!("{} m must be positive", self.spacing)));
+            return Err(bad(
+                "spacing",
+                format!("{} m must be positive", self.spacing),
+            ));
         }
         for (key, r) in [("x_range", self.x_range), ("y_range", self.y_range)] {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && r[1] - r[0] <= 20.0) {
-                return Err(bad(key, format!("[{}, {}] must be ordered, at most 20 m", r[0], r[1])));
+                return Err(bad(
+                    key,
+                    format!("[{}, {}] must be ordered, at most 20 m", r[0], r[1]),
+                ));
             }
             let n = (r[1] - r[0]) / self.spacing;
             if (n - n.round()).abs() > 1e-6 || n.round() > 1000.0 {
                 return Err(bad(
                     key,
-                    format!("the range is not a whole number (<= 1000) of spacing {}", self.spacing),
+                    format!(
+                        "the range is not a whole number (<= 1000) of spacing {}",
+                        self.spacing
+                    ),
                 ));
             }
         }
