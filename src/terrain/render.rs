@@ -139,7 +139,14 @@ pub fn render_png(
     let top = 2 * line + 8;
     let bottom = 2 * line + 16;
     let right = 16;
-    let (w, ih) = (left + mw + right, top + mh + bottom);
+    let px_t = format!(
+        "1 PX = {:.3} M, CELL {:.3} M, +X = LEVEL, +Y = TYPE",
+        f as f64 * h,
+        h
+    );
+    let bar_w = mw.min(400);
+    let w = (left + mw + right).max(left + bar_w + 30 + text_width(&px_t, scale) + right);
+    let ih = top + mh + bottom;
     let mut img = Image::new(w, ih, [28, 28, 32]);
 
     // Shaded relief: Lambert light from the upper left of the image (-x, +y), 45 degrees up.
@@ -232,7 +239,6 @@ pub fn render_png(
     img.text(&opts.title.to_uppercase(), 12, 6, scale, [255, 255, 255]);
     // Legend: colour bar and scale.
     let bar_y = top + mh + 12;
-    let bar_w = mw.min(400);
     for x in 0..bar_w {
         let c = colour(x as f64 / (bar_w - 1).max(1) as f64).map(|v| (v * 255.0).round() as u8);
         for y in bar_y..bar_y + 12 {
@@ -248,11 +254,6 @@ pub fn render_png(
         bar_y + 18,
         scale,
         [230, 230, 230],
-    );
-    let px_t = format!(
-        "1 PX = {:.3} M, CELL {:.3} M, +X = LEVEL, +Y = TYPE",
-        f as f64 * h,
-        h
     );
     img.text(&px_t, left + bar_w + 30, bar_y + 2, scale, [230, 230, 230]);
 
