@@ -647,3 +647,73 @@ fn png_renders() {
     );
     std::fs::remove_file(&path).ok();
 }
+
+/// Every shipped robot's floor becomes the terrain; each stands under PD on a stairs-down
+/// platform 1.6 m up, and straddling a 0.20 m riser, without contact overflow or instability.
+#[test]
+fn shipped_robots_stand_on_the_terrain() {
+    use gaitforge::control::PdController;
+    use gaitforge::mj::Warning;
+    use gaitforge::robot::{Robot, RobotConfig, robot_config_path};
+    let g = grid(
+        "curriculum.toml",
+        &["levels=2", "columns=1", "proportions={stairs_down=1.0}"],
+        0,
+    );
+    let tile = *g.tile(1, 0);
+    assert!((tile.origin[2] - 1.6).abs() < 1e-6);
+    for name in ["hexapod", "go1", "go2", "b2"] {
+        let config_path = robot_config_path(name);
+        let config = RobotConfig::from_path(&config_path).unwrap();
+        let mjcf_path = config.resolve_mjcf(&config_path);
+        let xml = std::fs::read_to_string(&mjcf_path).unwrap();
+        let (model, _) = terrain_model(&xml, &g, &mjcf_path).unwrap();
+        let robot = Robot::from_parts(config, config_path, mjcf_path, model).unwrap();
+        let model = &robot.model;
+        let pd = PdController::nominal(&robot);
+        let target = robot.config.base_height_target;
+        // (x, ground under the base): the platform centre, then the first riser of the tile
+        // (0 m below it, 0.2 m above it) under the middle of the body.
+        let riser_x = tile.corner[0] + 0.30;
+        for (what, x, ground) in [
+            ("platform", tile.origin[0], tile.origin[2]),
+            ("riser", riser_x, 0.2),
+        ] {
+            let mut data = Data::new(model);
+            robot.place_standing(&mut data, [x, tile.origin[1]], ground);
+            let steps = (2.0 / model.timestep()).round() as usize;
+            for _ in 0..steps {
+                pd.apply(&robot, &robot.config.nominal_pose, &mut data);
+                data.step(model);
+            }
+            let base = robot.base_position(&data);
+            let above = base[2] - g.height(base[0], base[1]);
+            assert_eq!(
+                data.warning_count(Warning::BadQacc),
+                0,
+                "{name} on the {what}: unstable"
+            );
+            assert_eq!(
+                data.warning_count(Warning::ContactFull),
+                0,
+                "{name} on the {what}: contacts overflow"
+            );
+            assert_eq!(
+                data.warning_count(Warning::ConstraintFull),
+                0,
+                "{name} on the {what}: constraints overflow"
+            );
+            if what == "platform" {
+                assert!(
+                    (above - target).abs() < 0.05 * target,
+                    "{name}: base {above:.3} m above the platform, target {target}"
+                );
+            } else {
+                assert!(
+                    above > 0.5 * target,
+                    "{name}: base only {above:.3} m above the terrain on the riser"
+                );
+            }
+        }
+    }
+}
