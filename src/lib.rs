@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod cli;
 pub mod control;
+pub mod env;
 pub mod math;
 pub mod mj;
 pub mod robot;

@@ -76,7 +76,10 @@ mod tests {
 
     #[test]
     fn heading_mode_turns_toward_the_target_the_short_way() {
-        let mut c = Command { velocity: [0.5, 0.0, 0.0], heading: 3.0 };
+        let mut c = Command {
+            velocity: [0.5, 0.0, 0.0],
+            heading: 3.0,
+        };
         c.track_heading(-3.0);
         // The error 6 rad wraps to 6 - 2 pi = -0.283 rad: turn right, slowly.
         assert!((c.velocity[2] - 0.5 * (6.0 - std::f64::consts::TAU)).abs() < 1e-12);

@@ -6,11 +6,12 @@ use rand_chacha::ChaCha8Rng;
 use super::commands::Command;
 use super::gait::{GaitClock, desired_contact};
 use super::randomization::{GainDraw, ModelVariant, draw, symmetric};
-use super::rewards::{REWARD_TERMS, RewardInput};
-use super::{EnvConfig, GroundHeight, ObsBlock, RobotState, SCAN_POINTS, SCAN_X, SCAN_Y};
+use super::rewards::{REWARD_TERMS, RewardInput, tracking_lin_vel};
+use super::{EnvConfig, ObsBlock, RobotState};
 use crate::control::PdController;
 use crate::mj::{Data, Warning};
 use crate::robot::Robot;
+use crate::terrain::{GroundHeight, HeightScan};
 
 /// Read-only context shared by every env during a step.
 pub struct StepContext<'a> {
@@ -25,6 +26,7 @@ pub struct StepContext<'a> {
     pub max_episode_steps: u32,
     pub max_contact_force: f64,
     pub ground: &'a dyn GroundHeight,
+    pub scan: &'a HeightScan,
 }
 
 /// How an episode ended.
@@ -74,6 +76,10 @@ pub struct EnvSlot {
     ground_feet: Vec<f64>,
     /// Set when an episode ended during the last step (taken by the VecEnv).
     pub finished: Option<EpisodeSummary>,
+    /// The unscaled linear-velocity tracking term of the last step (the curriculum's score).
+    pub last_tracking: f64,
+    /// Where this episode spawned, world.
+    pub origin: [f64; 3],
 }
 
 /// Per-env stream: a function of (seed, env index) only, so results never depend on threads.
@@ -84,7 +90,7 @@ pub fn env_rng(seed: u64, index: usize) -> ChaCha8Rng {
 }
 
 impl EnvSlot {
-    pub fn new(index: usize, cx: &StepContext) -> EnvSlot {
+    pub fn new(index: usize, cx: &StepContext, origin: [f64; 3]) -> EnvSlot {
         let robot = cx.robot;
         let feet = robot.feet.len();
         let dof = robot.dof();
@@ -98,7 +104,13 @@ impl EnvSlot {
             gains: GainDraw::nominal(dof),
             state: RobotState::new(robot),
             command: Command::default(),
-            clock: GaitClock::new(gait.frequency, gait.duty, &robot.gait_groups, &gait.offsets, feet),
+            clock: GaitClock::new(
+                gait.frequency,
+                gait.duty,
+                &robot.gait_groups,
+                &gait.offsets,
+                feet,
+            ),
             actions: vec![0.0; dof],
             last_actions: vec![0.0; dof],
             targets: vec![0.0; dof],
@@ -111,18 +123,17 @@ impl EnvSlot {
             raibert: vec![[0.0; 2]; feet],
             ground_feet: vec![0.0; feet],
             finished: None,
+            last_tracking: 0.0,
+            origin,
         };
-        slot.reset(cx);
+        slot.reset(cx, origin);
         slot
     }
 
-    /// The model this env currently simulates.
-    pub fn model<'a>(&self, cx: &StepContext<'a>) -> &'a crate::mj::Model {
-        &cx.pool[self.variant].model
-    }
-
-    /// Starts a new episode: new model draw, gains, initial state, command and clock.
-    pub fn reset(&mut self, cx: &StepContext) {
+    /// Starts a new episode at `origin` (world; z is the ground there): new model draw,
+    /// gains, initial state, command and clock.
+    pub fn reset(&mut self, cx: &StepContext, origin: [f64; 3]) {
+        self.origin = origin;
         let robot = cx.robot;
         let dr = &cx.cfg.randomization;
         self.variant = if cx.pool.len() > 1 {
@@ -139,8 +150,12 @@ impl EnvSlot {
         }
         let model = &cx.pool[self.variant].model;
         let data = &mut self.data;
-        robot.place_at(data, [0.0, 0.0, robot.spawn_height]);
-        let scale = if dr.enabled { dr.initial_joint_pos } else { [1.0, 1.0] };
+        robot.place_at(data, [origin[0], origin[1], origin[2] + robot.spawn_height]);
+        let scale = if dr.enabled {
+            dr.initial_joint_pos
+        } else {
+            [1.0, 1.0]
+        };
         {
             let qpos = data.qpos_mut();
             for (slot, q0) in robot.joints.iter().zip(&robot.config.nominal_pose) {
@@ -157,7 +172,10 @@ impl EnvSlot {
             .feet
             .iter()
             .zip(&robot.foot_radii)
-            .map(|(&g, r)| data.geom_xpos()[g][2] - r)
+            .map(|(&g, r)| {
+                let p = data.geom_xpos()[g];
+                p[2] - r - cx.ground.height(p[0], p[1])
+            })
             .fold(f64::INFINITY, f64::min);
         data.qpos_mut()[robot.root_qpos_adr + 2] += 0.01 - lowest;
         let v0 = if dr.enabled { dr.initial_base_vel } else { 0.0 };
@@ -289,11 +307,18 @@ impl EnvSlot {
             // Raibert: a foot lands ahead by half the distance the commanded motion of its
             // nominal point covers in a stance; phase runs +0.5 at touchdown to -0.5 at liftoff.
             let [x0, y0] = cx.nominal_foot_xy[i];
-            let stance_phase = if phi < d { phi / d } else { 1.0 - (phi - d) / (1.0 - d) };
+            let stance_phase = if phi < d {
+                phi / d
+            } else {
+                1.0 - (phi - d) / (1.0 - d)
+            };
             let swing_sign = 0.5 - stance_phase;
             let foot_v = [vx - wz * y0, vy + wz * x0];
             let reach = 0.5 / f;
-            self.raibert[i] = [x0 + swing_sign * foot_v[0] * reach, y0 + swing_sign * foot_v[1] * reach];
+            self.raibert[i] = [
+                x0 + swing_sign * foot_v[0] * reach,
+                y0 + swing_sign * foot_v[1] * reach,
+            ];
             let p = self.state.foot_pos[i];
             self.ground_feet[i] = cx.ground.height(p[0], p[1]);
         }
@@ -309,7 +334,9 @@ impl EnvSlot {
             last_actions: &self.last_actions,
             torque_limits: &robot.config.torque_limits,
             base_height_target: robot.config.base_height_target,
-            ground_under_base: cx.ground.height(self.state.base_pos[0], self.state.base_pos[1]),
+            ground_under_base: cx
+                .ground
+                .height(self.state.base_pos[0], self.state.base_pos[1]),
             ground_under_feet: &self.ground_feet,
             foot_radii: &robot.foot_radii,
             desired_contact: &self.desired_contact,
@@ -323,6 +350,7 @@ impl EnvSlot {
             soft_torque_limit: gait.soft_torque_limit,
             max_contact_force: cx.max_contact_force,
         };
+        self.last_tracking = tracking_lin_vel(&input);
         let mut total = 0.0;
         for (k, term) in REWARD_TERMS.iter().enumerate() {
             let scale = cx.term_scales[k];
@@ -339,6 +367,23 @@ impl EnvSlot {
         total
     }
 
+    /// Writes `blocks` back to back into `out` (their total size).
+    pub fn write_blocks(
+        &mut self,
+        cx: &StepContext,
+        blocks: &[ObsBlock],
+        out: &mut [f32],
+        noise: bool,
+    ) {
+        let mut offset = 0;
+        for &block in blocks {
+            let size = block.size(cx.robot);
+            self.observe(cx, block, &mut out[offset..offset + size], noise);
+            offset += size;
+        }
+        debug_assert_eq!(offset, out.len());
+    }
+
     /// Writes observation `block` of this env into `out` (its size), noise-free unless
     /// `noise` and the block carries sensor noise.
     pub fn observe(&mut self, cx: &StepContext, block: ObsBlock, out: &mut [f32], noise: bool) {
@@ -348,7 +393,11 @@ impl EnvSlot {
         let level = if noise && o.noise { o.noise_level } else { 0.0 };
         let rng = &mut self.rng;
         let mut put = |i: &mut usize, value: f64, amp: f64| {
-            let noisy = if amp > 0.0 { value + symmetric(rng, amp) } else { value };
+            let noisy = if amp > 0.0 {
+                value + symmetric(rng, amp)
+            } else {
+                value
+            };
             out[*i] = noisy.clamp(-o.clip, o.clip) as f32;
             *i += 1;
         };
@@ -356,16 +405,28 @@ impl EnvSlot {
         match block {
             ObsBlock::Proprio => {
                 for v in s.ang_vel {
-                    put(&mut i, v * o.ang_vel_scale, level * o.noise_ang_vel * o.ang_vel_scale);
+                    put(
+                        &mut i,
+                        v * o.ang_vel_scale,
+                        level * o.noise_ang_vel * o.ang_vel_scale,
+                    );
                 }
                 for g in s.projected_gravity {
                     put(&mut i, g, level * o.noise_gravity);
                 }
                 for (q, q0) in s.q.iter().zip(&robot.config.nominal_pose) {
-                    put(&mut i, (q - q0) * o.dof_pos_scale, level * o.noise_dof_pos * o.dof_pos_scale);
+                    put(
+                        &mut i,
+                        (q - q0) * o.dof_pos_scale,
+                        level * o.noise_dof_pos * o.dof_pos_scale,
+                    );
                 }
                 for qd in &s.qdot {
-                    put(&mut i, qd * o.dof_vel_scale, level * o.noise_dof_vel * o.dof_vel_scale);
+                    put(
+                        &mut i,
+                        qd * o.dof_vel_scale,
+                        level * o.noise_dof_vel * o.dof_vel_scale,
+                    );
                 }
                 for a in &self.actions {
                     put(&mut i, *a, 0.0);
@@ -380,10 +441,18 @@ impl EnvSlot {
             ObsBlock::GaitClock => {
                 let feet = self.clock.foot_offsets.len();
                 for k in 0..feet {
-                    put(&mut i, (std::f64::consts::TAU * self.clock.foot_phase(k)).sin(), 0.0);
+                    put(
+                        &mut i,
+                        (std::f64::consts::TAU * self.clock.foot_phase(k)).sin(),
+                        0.0,
+                    );
                 }
                 for k in 0..feet {
-                    put(&mut i, (std::f64::consts::TAU * self.clock.foot_phase(k)).cos(), 0.0);
+                    put(
+                        &mut i,
+                        (std::f64::consts::TAU * self.clock.foot_phase(k)).cos(),
+                        0.0,
+                    );
                 }
             }
             ObsBlock::Privileged => {
@@ -412,19 +481,13 @@ impl EnvSlot {
                 put(&mut i, self.gains.kd_scale, 0.0);
             }
             ObsBlock::HeightScan => {
-                let (sin, cos) = s.yaw.sin_cos();
-                for ix in 0..SCAN_X {
-                    for iy in 0..SCAN_Y {
-                        let (px, py) = (-0.8 + 0.1 * ix as f64, -0.5 + 0.1 * iy as f64);
-                        let ground = cx.ground.height(
-                            s.base_pos[0] + cos * px - sin * py,
-                            s.base_pos[1] + sin * px + cos * py,
-                        );
-                        let h = (s.base_pos[2] - 0.5 - ground).clamp(-1.0, 1.0) * o.height_scale;
-                        put(&mut i, h, level * o.noise_height * o.height_scale);
-                    }
+                cx.scan.scan(cx.ground, s.base_pos, s.yaw, out);
+                let amp = level * o.noise_height;
+                for v in out.iter_mut() {
+                    let noisy = *v as f64 + symmetric(rng, amp);
+                    *v = noisy.clamp(-o.clip, o.clip) as f32;
                 }
-                debug_assert_eq!(i, SCAN_POINTS);
+                i = out.len();
             }
             ObsBlock::AmpState => {
                 for q in &s.q {

@@ -29,7 +29,13 @@ pub struct GaitClock {
 
 impl GaitClock {
     /// Per-foot offsets from the robot's gait groups.
-    pub fn new(frequency: f64, duty: f64, groups: &[Vec<usize>], offsets: &[f64], feet: usize) -> GaitClock {
+    pub fn new(
+        frequency: f64,
+        duty: f64,
+        groups: &[Vec<usize>],
+        offsets: &[f64],
+        feet: usize,
+    ) -> GaitClock {
         let mut foot_offsets = vec![0.0; feet];
         for (group, offset) in groups.iter().zip(offsets) {
             for &foot in group {
@@ -70,10 +76,15 @@ mod tests {
         assert!((desired_contact(0.5, 0.5, 0.07) - 0.5).abs() < 1e-3);
         assert!((desired_contact(0.0, 0.5, 0.07) - 0.5).abs() < 1e-3);
         // Periodic.
-        assert!((desired_contact(1.25, 0.5, 0.07) - desired_contact(0.25, 0.5, 0.07)).abs() < 1e-12);
+        assert!(
+            (desired_contact(1.25, 0.5, 0.07) - desired_contact(0.25, 0.5, 0.07)).abs() < 1e-12
+        );
         // Over a cycle the mean equals the duty factor (symmetry of the smoothing).
         let n = 10_000;
-        let mean: f64 = (0..n).map(|i| desired_contact(i as f64 / n as f64, 0.6, 0.07)).sum::<f64>() / n as f64;
+        let mean: f64 = (0..n)
+            .map(|i| desired_contact(i as f64 / n as f64, 0.6, 0.07))
+            .sum::<f64>()
+            / n as f64;
         assert!((mean - 0.6).abs() < 1e-3, "{mean}");
     }
 

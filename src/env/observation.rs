@@ -66,7 +66,9 @@ impl ObsBlock {
             ObsBlock::Privileged => [
                 xyz("base_lin_vel"),
                 vec!["friction".into()],
-                feet.iter().flat_map(|f| xyz(&format!("foot_force[{f}]"))).collect(),
+                feet.iter()
+                    .flat_map(|f| xyz(&format!("foot_force[{f}]")))
+                    .collect(),
                 vec!["push_vx".into(), "push_vy".into()],
                 robot
                     .config
@@ -82,7 +84,11 @@ impl ObsBlock {
             ObsBlock::HeightScan => (0..SCAN_X)
                 .flat_map(|i| {
                     (0..SCAN_Y).map(move |j| {
-                        format!("height[{:.1},{:.1}]", -0.8 + 0.1 * i as f64, -0.5 + 0.1 * j as f64)
+                        format!(
+                            "height[{:.1},{:.1}]",
+                            -0.8 + 0.1 * i as f64,
+                            -0.5 + 0.1 * j as f64
+                        )
                     })
                 })
                 .collect(),
@@ -133,12 +139,19 @@ impl ObsLayout {
             .map(|&block| {
                 let slots = block.slots(robot);
                 debug_assert_eq!(slots.len(), block.size(robot));
-                let span = BlockSpan { block, offset, slots };
+                let span = BlockSpan {
+                    block,
+                    offset,
+                    slots,
+                };
                 offset += span.slots.len();
                 span
             })
             .collect();
-        ObsLayout { blocks, size: offset }
+        ObsLayout {
+            blocks,
+            size: offset,
+        }
     }
 
     /// All slot names in order.

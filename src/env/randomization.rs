@@ -145,7 +145,11 @@ impl GainDraw {
 
 /// A uniform draw in [-a, a] (0 when a is 0).
 pub fn symmetric(rng: &mut ChaCha8Rng, a: f64) -> f64 {
-    if a > 0.0 { rng.random_range(-a..a) } else { 0.0 }
+    if a > 0.0 {
+        rng.random_range(-a..a)
+    } else {
+        0.0
+    }
 }
 
 /// A uniform draw in `range`.

@@ -107,7 +107,9 @@ impl RobotState {
                     let frame = &contact.frame;
                     for (k, f) in self.foot_force[foot].iter_mut().enumerate() {
                         *f += sign
-                            * (local[0] * frame[k] + local[1] * frame[3 + k] + local[2] * frame[6 + k]);
+                            * (local[0] * frame[k]
+                                + local[1] * frame[3 + k]
+                                + local[2] * frame[6 + k]);
                     }
                 }
                 if let Some(p) = robot.penalized_bodies.iter().position(|&b| b == body) {

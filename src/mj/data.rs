@@ -303,7 +303,13 @@ impl Data {
 
     /// Velocity of a body, geom or site: (angular, linear), in the world frame (or the object's
     /// own frame when `local`), from the last forward pass (`mj_objectVelocity`).
-    pub fn object_velocity(&self, model: &Model, kind: ObjKind, id: usize, local: bool) -> [f64; 6] {
+    pub fn object_velocity(
+        &self,
+        model: &Model,
+        kind: ObjKind,
+        id: usize,
+        local: bool,
+    ) -> [f64; 6] {
         self.check(model);
         let count = match kind {
             ObjKind::Body => model.nbody(),

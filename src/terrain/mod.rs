@@ -11,6 +11,7 @@ mod error;
 mod font;
 mod generate;
 mod grid;
+mod ground;
 mod kind;
 mod mujoco;
 mod query;
@@ -27,6 +28,7 @@ pub use curriculum::{
 };
 pub use error::TerrainError;
 pub use grid::{HeightGrid, Tile, tile_seed};
+pub use ground::{FlatGround, GroundHeight};
 pub use kind::TerrainType;
 pub use mujoco::{
     FLOOR_NAME, MIN_ELEVATION, Placement, TERRAIN_NAME, TerrainHandle, terrain_mjcf, terrain_model,

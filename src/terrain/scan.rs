@@ -2,7 +2,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{HeightGrid, TerrainError};
+use super::{GroundHeight, TerrainError};
 
 /// What a scan value means.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -132,14 +132,14 @@ impl HeightScan {
 
     /// Scans around a base at world `base` = (x, y, z) with heading `yaw` (rad) into `out`
     /// (length [`HeightScan::len`]), in the order of [`HeightScan::points`].
-    pub fn scan(&self, grid: &HeightGrid, base: [f64; 3], yaw: f64, out: &mut [f32]) {
+    pub fn scan(&self, ground: &dyn GroundHeight, base: [f64; 3], yaw: f64, out: &mut [f32]) {
         assert_eq!(out.len(), self.points.len(), "scan output length");
         let (s, c) = yaw.sin_cos();
         let cfg = &self.config;
         for (o, p) in out.iter_mut().zip(&self.points) {
             let x = base[0] + c * p[0] - s * p[1];
             let y = base[1] + s * p[0] + c * p[1];
-            let rel = base[2] - grid.height(x, y);
+            let rel = base[2] - ground.height(x, y);
             *o = match cfg.mode {
                 ScanMode::Relative => rel,
                 ScanMode::LeggedGym => (rel - cfg.offset).clamp(-cfg.clip, cfg.clip) * cfg.scale,

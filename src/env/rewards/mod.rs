@@ -5,4 +5,4 @@ mod input;
 mod terms;
 
 pub use input::RewardInput;
-pub use terms::{REWARD_TERMS, RewardTerm};
+pub use terms::{REWARD_TERMS, RewardTerm, tracking_lin_vel};

@@ -10,22 +10,86 @@ pub struct RewardTerm {
 
 /// Every term, in the order metrics report them.
 pub const REWARD_TERMS: &[RewardTerm] = &[
-    RewardTerm { name: "tracking_lin_vel", scale: |s| s.tracking_lin_vel, value: tracking_lin_vel },
-    RewardTerm { name: "tracking_ang_vel", scale: |s| s.tracking_ang_vel, value: tracking_ang_vel },
-    RewardTerm { name: "lin_vel_z", scale: |s| s.lin_vel_z, value: lin_vel_z },
-    RewardTerm { name: "ang_vel_xy", scale: |s| s.ang_vel_xy, value: ang_vel_xy },
-    RewardTerm { name: "base_height", scale: |s| s.base_height, value: base_height },
-    RewardTerm { name: "torques", scale: |s| s.torques, value: torques },
-    RewardTerm { name: "dof_acc", scale: |s| s.dof_acc, value: dof_acc },
-    RewardTerm { name: "action_rate", scale: |s| s.action_rate, value: action_rate },
-    RewardTerm { name: "collision", scale: |s| s.collision, value: collision },
-    RewardTerm { name: "torque_limits", scale: |s| s.torque_limits, value: torque_limits },
-    RewardTerm { name: "dof_vel_limits", scale: |s| s.dof_vel_limits, value: dof_vel_limits },
-    RewardTerm { name: "feet_contact_forces", scale: |s| s.feet_contact_forces, value: feet_contact_forces },
-    RewardTerm { name: "swing_force_tracking", scale: |s| s.swing_force_tracking, value: swing_force_tracking },
-    RewardTerm { name: "stance_velocity_tracking", scale: |s| s.stance_velocity_tracking, value: stance_velocity_tracking },
-    RewardTerm { name: "raibert_footswing", scale: |s| s.raibert_footswing, value: raibert_footswing },
-    RewardTerm { name: "swing_height", scale: |s| s.swing_height, value: swing_height },
+    RewardTerm {
+        name: "tracking_lin_vel",
+        scale: |s| s.tracking_lin_vel,
+        value: tracking_lin_vel,
+    },
+    RewardTerm {
+        name: "tracking_ang_vel",
+        scale: |s| s.tracking_ang_vel,
+        value: tracking_ang_vel,
+    },
+    RewardTerm {
+        name: "lin_vel_z",
+        scale: |s| s.lin_vel_z,
+        value: lin_vel_z,
+    },
+    RewardTerm {
+        name: "ang_vel_xy",
+        scale: |s| s.ang_vel_xy,
+        value: ang_vel_xy,
+    },
+    RewardTerm {
+        name: "base_height",
+        scale: |s| s.base_height,
+        value: base_height,
+    },
+    RewardTerm {
+        name: "torques",
+        scale: |s| s.torques,
+        value: torques,
+    },
+    RewardTerm {
+        name: "dof_acc",
+        scale: |s| s.dof_acc,
+        value: dof_acc,
+    },
+    RewardTerm {
+        name: "action_rate",
+        scale: |s| s.action_rate,
+        value: action_rate,
+    },
+    RewardTerm {
+        name: "collision",
+        scale: |s| s.collision,
+        value: collision,
+    },
+    RewardTerm {
+        name: "torque_limits",
+        scale: |s| s.torque_limits,
+        value: torque_limits,
+    },
+    RewardTerm {
+        name: "dof_vel_limits",
+        scale: |s| s.dof_vel_limits,
+        value: dof_vel_limits,
+    },
+    RewardTerm {
+        name: "feet_contact_forces",
+        scale: |s| s.feet_contact_forces,
+        value: feet_contact_forces,
+    },
+    RewardTerm {
+        name: "swing_force_tracking",
+        scale: |s| s.swing_force_tracking,
+        value: swing_force_tracking,
+    },
+    RewardTerm {
+        name: "stance_velocity_tracking",
+        scale: |s| s.stance_velocity_tracking,
+        value: stance_velocity_tracking,
+    },
+    RewardTerm {
+        name: "raibert_footswing",
+        scale: |s| s.raibert_footswing,
+        value: raibert_footswing,
+    },
+    RewardTerm {
+        name: "swing_height",
+        scale: |s| s.swing_height,
+        value: swing_height,
+    },
 ];
 
 fn sq(x: f64) -> f64 {
@@ -161,4 +225,158 @@ pub fn swing_height(r: &RewardInput) -> f64 {
             sq(target - h) * (1.0 - r.desired_contact[i])
         })
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each term on a hand-built state; expected values computed by hand from the formulas.
+    use super::*;
+    use crate::env::RobotState;
+
+    struct Case {
+        state: RobotState,
+        actions: Vec<f64>,
+        last_actions: Vec<f64>,
+        limits: Vec<f64>,
+        ground_feet: Vec<f64>,
+        radii: Vec<f64>,
+        contact: Vec<f64>,
+        bump: Vec<f64>,
+        raibert: Vec<[f64; 2]>,
+    }
+
+    /// Two joints, two feet, a base at (1, 2, 0.3) heading +x.
+    fn case() -> Case {
+        let state = RobotState {
+            base_pos: [1.0, 2.0, 0.3],
+            base_quat: [1.0, 0.0, 0.0, 0.0],
+            lin_vel: [0.4, -0.1, 0.2],
+            ang_vel: [0.3, -0.4, 0.5],
+            projected_gravity: [0.0, 0.0, -1.0],
+            yaw: 0.0,
+            roll: 0.0,
+            pitch: 0.0,
+            q: vec![0.1, -0.2],
+            qdot: vec![25.0, -3.0],
+            qddot: vec![100.0, -200.0],
+            torques: vec![10.0, -30.0],
+            foot_pos: vec![[1.2, 2.1, 0.05], [0.8, 1.9, 0.02]],
+            foot_vel: vec![[0.3, 0.4, 0.0], [0.0, 0.0, 0.0]],
+            foot_force: vec![[0.0, 0.0, 0.0], [3.0, 0.0, 4.0]],
+            penalized_contact: vec![true, false, true],
+            termination_contact: false,
+        };
+        Case {
+            state,
+            actions: vec![0.5, -0.5],
+            last_actions: vec![0.2, 0.5],
+            limits: vec![12.0, 25.0],
+            ground_feet: vec![0.0, 0.0],
+            radii: vec![0.02, 0.02],
+            contact: vec![0.0, 1.0],
+            bump: vec![1.0, 0.0],
+            raibert: vec![[0.25, 0.1], [-0.2, -0.1]],
+        }
+    }
+
+    fn input(c: &Case) -> RewardInput<'_> {
+        RewardInput {
+            state: &c.state,
+            command: [0.5, 0.0, 0.1],
+            actions: &c.actions,
+            last_actions: &c.last_actions,
+            torque_limits: &c.limits,
+            base_height_target: 0.25,
+            ground_under_base: 0.0,
+            ground_under_feet: &c.ground_feet,
+            foot_radii: &c.radii,
+            desired_contact: &c.contact,
+            swing_bump: &c.bump,
+            raibert_targets: &c.raibert,
+            tracking_sigma: 0.15,
+            sigma_force: 100.0,
+            sigma_velocity: 10.0,
+            swing_height: 0.08,
+            joint_velocity_limit: 20.0,
+            soft_torque_limit: 1.0,
+            max_contact_force: 4.0,
+        }
+    }
+
+    fn close(a: f64, b: f64) {
+        assert!((a - b).abs() < 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+    }
+
+    #[test]
+    fn task_terms() {
+        let c = case();
+        let r = input(&c);
+        // e = (0.5 - 0.4)^2 + (0 + 0.1)^2 = 0.02
+        close(tracking_lin_vel(&r), (-0.02f64 / 0.15).exp());
+        // e = (0.1 - 0.5)^2 = 0.16
+        close(tracking_ang_vel(&r), (-0.16f64 / 0.15).exp());
+    }
+
+    #[test]
+    fn stability_terms() {
+        let c = case();
+        let r = input(&c);
+        close(lin_vel_z(&r), 0.04);
+        close(ang_vel_xy(&r), 0.09 + 0.16);
+        close(base_height(&r), 0.05 * 0.05);
+    }
+
+    #[test]
+    fn smoothness_terms() {
+        let c = case();
+        let r = input(&c);
+        close(torques(&r), 100.0 + 900.0);
+        close(dof_acc(&r), 1e4 + 4e4);
+        close(action_rate(&r), 0.09 + 1.0);
+    }
+
+    #[test]
+    fn safety_terms() {
+        let c = case();
+        let r = input(&c);
+        close(collision(&r), 2.0);
+        // |10| - 12 < 0; |-30| - 25 = 5
+        close(torque_limits(&r), 5.0);
+        // 25 - 20 = 5; 3 < 20
+        close(dof_vel_limits(&r), 5.0);
+        // foot 2: |(3, 0, 4)| = 5, 5 - 4 = 1
+        close(feet_contact_forces(&r), 1.0);
+    }
+
+    #[test]
+    fn gait_terms() {
+        let c = case();
+        let r = input(&c);
+        // Foot 1 swings (C = 0) with no force: exp(0) = 1; foot 2 stands: weight 0.
+        close(swing_force_tracking(&r), 1.0);
+        // Foot 2 stands (C = 1) still: exp(0) = 1; foot 1 swings: weight 0.
+        close(stance_velocity_tracking(&r), 1.0);
+        // Foot 1 at (0.2, 0.1) from the base vs (0.25, 0.1); foot 2 at (-0.2, -0.1) exact.
+        close(raibert_footswing(&r), 0.05 * 0.05);
+        // Foot 1 swings: target 0.08 + 0.02 = 0.1 vs 0.05 above ground -> 0.0025; foot 2 stands.
+        close(swing_height(&r), 0.05 * 0.05);
+    }
+
+    #[test]
+    fn raibert_is_measured_in_the_yaw_frame() {
+        let mut c = case();
+        // Turn the base by 90 deg: the world offset (0.2, 0.1) of foot 1 is (0.1, -0.2) in
+        // the yaw frame.
+        c.state.yaw = std::f64::consts::FRAC_PI_2;
+        c.raibert = vec![[0.1, -0.2], [-0.1, 0.2]];
+        close(raibert_footswing(&input(&c)) + 1.0, 1.0);
+    }
+
+    #[test]
+    fn every_term_has_a_unique_name() {
+        let mut names: Vec<_> = REWARD_TERMS.iter().map(|t| t.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), REWARD_TERMS.len());
+    }
 }

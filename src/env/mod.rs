@@ -1,0 +1,25 @@
+//! The vectorized locomotion environment: N envs of one robot on one terrain, stepped in
+//! rayon-parallel batches; observations, rewards, commands, resets, domain randomization.
+
+mod commands;
+mod config;
+mod env_slot;
+mod gait;
+mod observation;
+mod randomization;
+mod rewards;
+mod robot_state;
+mod vec_env;
+
+pub use commands::{Command, wrap_angle};
+pub use config::{
+    CommandConfig, EnvConfig, GaitRewardConfig, ObsConfig, RandomizationConfig, RewardScales,
+    TerminationConfig,
+};
+pub use env_slot::{EpisodeEnd, EpisodeSummary, env_rng};
+pub use gait::{GaitClock, desired_contact};
+pub use observation::{BlockSpan, ObsBlock, ObsLayout, SCAN_POINTS, SCAN_X, SCAN_Y};
+pub use randomization::{GainDraw, ModelVariant, build_model_pool, ground_geoms};
+pub use rewards::{REWARD_TERMS, RewardInput, RewardTerm};
+pub use robot_state::RobotState;
+pub use vec_env::{EnvBuffers, EnvCounters, EnvError, VecEnv};

@@ -1,0 +1,516 @@
+//! The vectorized environment: N envs of one robot on one terrain, stepped in rayon-parallel
+//! batches. Buffers are allocated once; a step allocates nothing but the records of episodes
+//! that ended.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use super::env_slot::{EnvSlot, EpisodeEnd, EpisodeSummary, StepContext};
+use super::randomization::{ModelVariant, build_model_pool};
+use super::rewards::REWARD_TERMS;
+use super::{EnvConfig, ObsBlock, ObsLayout};
+use crate::mj::Data;
+use crate::robot::Robot;
+use crate::terrain::{
+    Curriculum, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats, ScanConfig,
+    TerrainConfig, terrain_model,
+};
+
+/// The ground the envs walk on.
+enum Ground {
+    /// The robot MJCF's own floor plane.
+    Flat,
+    /// A generated heightfield.
+    Grid(HeightGrid),
+}
+
+/// What every env reads during a step; split from the per-env state so both can be borrowed
+/// at once.
+struct Shared {
+    robot: Robot,
+    cfg: EnvConfig,
+    pool: Vec<ModelVariant>,
+    ground: Ground,
+    scan: HeightScan,
+    term_scales: Vec<f64>,
+    nominal_foot_xy: Vec<[f64; 2]>,
+    max_contact_force: f64,
+}
+
+impl Shared {
+    fn policy_dt(&self) -> f64 {
+        self.robot.model.timestep() * self.cfg.decimation as f64
+    }
+
+    fn max_episode_steps(&self) -> u32 {
+        (self.cfg.episode_length_s / self.policy_dt()).round() as u32
+    }
+
+    fn context(&self) -> StepContext<'_> {
+        let ground: &dyn GroundHeight = match &self.ground {
+            Ground::Flat => &FlatGround,
+            Ground::Grid(grid) => grid,
+        };
+        StepContext {
+            robot: &self.robot,
+            cfg: &self.cfg,
+            pool: &self.pool,
+            term_scales: &self.term_scales,
+            nominal_foot_xy: &self.nominal_foot_xy,
+            policy_dt: self.policy_dt(),
+            max_episode_steps: self.max_episode_steps(),
+            max_contact_force: self.max_contact_force,
+            ground,
+            scan: &self.scan,
+        }
+    }
+}
+
+/// Output buffers of one step, row-major `[num_envs, dim]`.
+#[derive(Debug, Clone)]
+pub struct EnvBuffers {
+    /// `[N, actor_layout.size]`.
+    pub actor_obs: Vec<f32>,
+    /// `[N, critic_layout.size]`.
+    pub critic_obs: Vec<f32>,
+    /// `[N, amp_dim]`: AMP state after the step (after a reset for envs that reset).
+    pub amp_obs: Vec<f32>,
+    /// `[N, amp_dim]`: AMP state before the reset of envs that ended this step (s_t+1 for the
+    /// discriminator); equals `amp_obs` elsewhere.
+    pub terminal_amp_obs: Vec<f32>,
+    /// `[N, critic_layout.size]`: critic observation before the reset of envs that ended this
+    /// step (for bootstrapping timeouts); equals `critic_obs` elsewhere.
+    pub terminal_critic_obs: Vec<f32>,
+    /// `[N]`: task + regularization (+ gait) reward of the step, already times dt.
+    pub rewards: Vec<f32>,
+    /// `[N]`: the episode ended (for any reason) and the env was reset.
+    pub dones: Vec<bool>,
+    /// `[N]`: the episode ended by timeout (bootstrap; `dones` is set too).
+    pub timeouts: Vec<bool>,
+}
+
+/// Running counters over the env's life.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EnvCounters {
+    pub steps: u64,
+    pub episodes: u64,
+    pub timeouts: u64,
+    pub terminations: u64,
+    /// Envs reset because their physics became non-finite or unstable.
+    pub physics_blowups: u64,
+}
+
+/// N envs of one robot on one terrain.
+pub struct VecEnv {
+    shared: Shared,
+    curriculum: Option<Curriculum>,
+    slots: Vec<EnvSlot>,
+    pub actor_layout: ObsLayout,
+    pub critic_layout: ObsLayout,
+    pub amp_layout: ObsLayout,
+    pub buffers: EnvBuffers,
+    pub counters: EnvCounters,
+    /// Episodes that ended during the last step.
+    pub finished: Vec<EpisodeSummary>,
+    pool_threads: rayon::ThreadPool,
+    /// Per env: the episode's spawn origin and tracking sum, for the curriculum.
+    origins: Vec<[f64; 3]>,
+    tracking_sums: Vec<f64>,
+}
+
+/// Errors from building the environment.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    #[error(transparent)]
+    Robot(#[from] crate::robot::RobotError),
+    #[error(transparent)]
+    Terrain(#[from] crate::terrain::TerrainError),
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: std::path::PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("env config: key `{key}`: {reason}")]
+    Invalid { key: &'static str, reason: String },
+    #[error("cannot start {threads} worker threads: {reason}")]
+    Threads { threads: usize, reason: String },
+}
+
+impl VecEnv {
+    /// Builds `cfg.num_envs` envs of the robot at `robot_config`, on `terrain` (a preset path;
+    /// `None` keeps the robot's flat floor), stepping with `threads` workers (0 = all cores).
+    pub fn new(
+        robot_config: &Path,
+        terrain: Option<&Path>,
+        cfg: EnvConfig,
+        threads: usize,
+    ) -> Result<VecEnv, EnvError> {
+        validate(&cfg)?;
+        let robot = Robot::load(robot_config)?;
+        let (robot, ground, curriculum, scan_cfg) = match terrain {
+            None => (robot, Ground::Flat, None, ScanConfig::default()),
+            Some(preset) => {
+                let tcfg = TerrainConfig::from_path(preset)?;
+                let grid = HeightGrid::generate(&tcfg, tcfg.seed)?;
+                let xml =
+                    std::fs::read_to_string(&robot.mjcf_path).map_err(|source| EnvError::Io {
+                        path: robot.mjcf_path.clone(),
+                        source,
+                    })?;
+                let (model, _handle) = terrain_model(&xml, &grid, &robot.mjcf_path)?;
+                let robot =
+                    Robot::from_parts(robot.config, robot.config_path, robot.mjcf_path, model)?;
+                let curriculum = Curriculum::new(&tcfg.curriculum, &grid, cfg.num_envs, cfg.seed);
+                (robot, Ground::Grid(grid), Some(curriculum), tcfg.scan)
+            }
+        };
+        let scan = HeightScan::new(&scan_cfg);
+        let pool = build_model_pool(&robot, &cfg.randomization, cfg.seed);
+        let policy_dt = robot.model.timestep() * cfg.decimation as f64;
+        let term_scales = REWARD_TERMS
+            .iter()
+            .map(|t| (t.scale)(&cfg.rewards) * policy_dt)
+            .collect();
+        let weight = robot.model.total_mass() * 9.81;
+        let max_contact_force = if cfg.gait.max_contact_force > 0.0 {
+            cfg.gait.max_contact_force
+        } else {
+            weight
+        };
+        let nominal_foot_xy = nominal_foot_xy(&robot);
+        let actor_layout = ObsLayout::new(&robot, &cfg.actor_obs);
+        let critic_layout = ObsLayout::new(&robot, &cfg.critic_obs);
+        let amp_layout = ObsLayout::new(&robot, &[ObsBlock::AmpState]);
+        let n = cfg.num_envs;
+        let buffers = EnvBuffers {
+            actor_obs: vec![0.0; n * actor_layout.size],
+            critic_obs: vec![0.0; n * critic_layout.size],
+            amp_obs: vec![0.0; n * amp_layout.size],
+            terminal_amp_obs: vec![0.0; n * amp_layout.size],
+            terminal_critic_obs: vec![0.0; n * critic_layout.size],
+            rewards: vec![0.0; n],
+            dones: vec![false; n],
+            timeouts: vec![false; n],
+        };
+        let pool_threads = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| EnvError::Threads {
+                threads,
+                reason: e.to_string(),
+            })?;
+        let mut env = VecEnv {
+            shared: Shared {
+                robot,
+                cfg,
+                pool,
+                ground,
+                scan,
+                term_scales,
+                nominal_foot_xy,
+                max_contact_force,
+            },
+            curriculum,
+            slots: Vec::new(),
+            actor_layout,
+            critic_layout,
+            amp_layout,
+            buffers,
+            counters: EnvCounters::default(),
+            finished: Vec::new(),
+            pool_threads,
+            origins: vec![[0.0; 3]; n],
+            tracking_sums: vec![0.0; n],
+        };
+        env.build_slots();
+        Ok(env)
+    }
+
+    fn build_slots(&mut self) {
+        for i in 0..self.num_envs() {
+            self.origins[i] = self.spawn_origin(i);
+        }
+        let origins = &self.origins;
+        let cx = self.shared.context();
+        let slots: Vec<EnvSlot> = self.pool_threads.install(|| {
+            (0..cx.cfg.num_envs)
+                .into_par_iter()
+                .map(|i| EnvSlot::new(i, &cx, origins[i]))
+                .collect()
+        });
+        self.slots = slots;
+        self.observe_all();
+    }
+
+    fn spawn_origin(&self, env: usize) -> [f64; 3] {
+        self.curriculum.as_ref().map_or([0.0; 3], |c| c.origin(env))
+    }
+
+    pub fn num_envs(&self) -> usize {
+        self.shared.cfg.num_envs
+    }
+    pub fn num_actions(&self) -> usize {
+        self.shared.robot.dof()
+    }
+    pub fn robot(&self) -> &Robot {
+        &self.shared.robot
+    }
+    pub fn config(&self) -> &EnvConfig {
+        &self.shared.cfg
+    }
+    /// Policy step, s (sim dt x decimation).
+    pub fn policy_dt(&self) -> f64 {
+        self.shared.policy_dt()
+    }
+    pub fn max_episode_steps(&self) -> u32 {
+        self.shared.max_episode_steps()
+    }
+    /// The scale the learner multiplies the discriminator's style reward by (scale x dt).
+    pub fn style_reward_scale(&self) -> f64 {
+        self.shared.cfg.rewards.style * self.policy_dt()
+    }
+    /// Names of the reward terms, in the order of [`EpisodeSummary::terms`].
+    pub fn reward_term_names(&self) -> Vec<&'static str> {
+        REWARD_TERMS.iter().map(|t| t.name).collect()
+    }
+    /// Mean curriculum level per terrain type (empty on flat ground).
+    pub fn mean_level_per_type(&self) -> Vec<crate::terrain::TypeLevel> {
+        self.curriculum
+            .as_ref()
+            .map_or_else(Vec::new, Curriculum::mean_level_per_type)
+    }
+    /// Bytes of simulation state per env (its mjData) plus its share of the model pool.
+    pub fn bytes_per_env(&self) -> usize {
+        let data = self.slots.first().map_or(0, |s| s.data.bytes());
+        data + std::mem::size_of::<EnvSlot>()
+    }
+    /// The MuJoCo data of env `i` (read-only).
+    pub fn data(&self, i: usize) -> &Data {
+        &self.slots[i].data
+    }
+    /// The state captured after the last step of env `i`.
+    pub fn state(&self, i: usize) -> &super::RobotState {
+        &self.slots[i].state
+    }
+    /// Env `i`'s current command (vx, vy, yaw rate).
+    pub fn command(&self, i: usize) -> [f64; 3] {
+        self.slots[i].command.velocity
+    }
+    /// Overrides env `i`'s command (evaluation, recording); heading mode still steers the yaw
+    /// rate if enabled.
+    pub fn set_command(&mut self, i: usize, velocity: [f64; 3]) {
+        self.slots[i].command.velocity = velocity;
+    }
+    /// Env `i`'s randomized model variant.
+    pub fn variant(&self, i: usize) -> &ModelVariant {
+        &self.shared.pool[self.slots[i].variant]
+    }
+    /// Env `i`'s gait-clock phase.
+    pub fn gait_phase(&self, i: usize) -> f64 {
+        self.slots[i].clock.phase
+    }
+
+    /// Resets every env (a new episode everywhere) and recomputes the observations.
+    pub fn reset_all(&mut self) {
+        let origins = &self.origins;
+        let cx = self.shared.context();
+        let slots = &mut self.slots;
+        self.pool_threads.install(|| {
+            slots
+                .par_iter_mut()
+                .for_each(|slot| slot.reset(&cx, origins[slot.index]))
+        });
+        self.tracking_sums.fill(0.0);
+        self.observe_all();
+    }
+
+    /// One policy step for every env. `actions` is `[N, num_actions]`, row-major. Results are
+    /// in [`VecEnv::buffers`]; episodes that ended are in [`VecEnv::finished`].
+    pub fn step(&mut self, actions: &[f32]) {
+        let n = self.num_envs();
+        let na = self.num_actions();
+        assert_eq!(
+            actions.len(),
+            n * na,
+            "actions must be [num_envs, num_actions]"
+        );
+        let amp = self.amp_layout.size;
+        let critic = self.critic_layout.size;
+        self.finished.clear();
+        {
+            let cx = self.shared.context();
+            let slots = &mut self.slots;
+            let b = &mut self.buffers;
+            let sums = &mut self.tracking_sums;
+            self.pool_threads.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(actions.par_chunks(na))
+                    .zip(b.rewards.par_iter_mut())
+                    .zip(b.dones.par_iter_mut())
+                    .zip(b.timeouts.par_iter_mut())
+                    .zip(b.terminal_amp_obs.par_chunks_mut(amp))
+                    .zip(b.terminal_critic_obs.par_chunks_mut(critic))
+                    .zip(sums.par_iter_mut())
+                    .for_each(
+                        |(
+                            ((((((slot, action), reward), done), timeout), t_amp), t_critic),
+                            sum,
+                        )| {
+                            let (r, end) = slot.step(&cx, action);
+                            *reward = r as f32;
+                            *done = end.is_some();
+                            *timeout = end == Some(EpisodeEnd::Timeout);
+                            if let Some(end) = end {
+                                // s_t+1 of the ending transition, captured before the reset. A
+                                // blown-up state is garbage: the sequential pass below keeps the
+                                // last valid rows instead.
+                                if end != EpisodeEnd::PhysicsBlowUp {
+                                    *sum += slot.last_tracking;
+                                    slot.write_blocks(&cx, &[ObsBlock::AmpState], t_amp, false);
+                                    slot.write_blocks(&cx, &cx.cfg.critic_obs, t_critic, false);
+                                }
+                                slot.finish(end);
+                            } else {
+                                *sum += slot.last_tracking;
+                            }
+                        },
+                    )
+            });
+        }
+
+        // Curriculum moves (sequential: it owns one stream per env), then the resets.
+        self.counters.steps += n as u64;
+        let mut reset_any = false;
+        for i in 0..n {
+            let Some(summary) = self.slots[i].finished.take() else {
+                continue;
+            };
+            reset_any = true;
+            self.counters.episodes += 1;
+            match summary.end {
+                EpisodeEnd::Timeout => self.counters.timeouts += 1,
+                EpisodeEnd::Terminated => self.counters.terminations += 1,
+                EpisodeEnd::PhysicsBlowUp => {
+                    self.counters.physics_blowups += 1;
+                    let b = &mut self.buffers;
+                    let (row, crow) = (i * amp..(i + 1) * amp, i * critic..(i + 1) * critic);
+                    b.terminal_amp_obs[row.clone()].copy_from_slice(&b.amp_obs[row]);
+                    b.terminal_critic_obs[crow.clone()].copy_from_slice(&b.critic_obs[crow]);
+                }
+            }
+            let max_steps = self.shared.max_episode_steps() as f64;
+            if let Some(curriculum) = &mut self.curriculum {
+                let base = self.slots[i].state.base_pos;
+                let o = self.origins[i];
+                let cmd = self.slots[i].command.velocity;
+                let stats = ResetStats {
+                    distance: ((base[0] - o[0]).powi(2) + (base[1] - o[1]).powi(2)).sqrt(),
+                    commanded_distance: (cmd[0] * cmd[0] + cmd[1] * cmd[1]).sqrt()
+                        * self.shared.cfg.episode_length_s,
+                    tracking: self.tracking_sums[i] / max_steps,
+                };
+                curriculum.update(i, &stats);
+                self.origins[i] = curriculum.origin(i);
+            }
+            self.tracking_sums[i] = 0.0;
+            self.finished.push(summary);
+        }
+        if reset_any {
+            let origins = &self.origins;
+            let dones = &self.buffers.dones;
+            let cx = self.shared.context();
+            let slots = &mut self.slots;
+            self.pool_threads.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(dones.par_iter())
+                    .for_each(|(slot, done)| {
+                        if *done {
+                            slot.reset(&cx, origins[slot.index]);
+                        }
+                    })
+            });
+        }
+        self.observe_all();
+        // Non-ending envs: the terminal rows mirror the live ones.
+        for i in 0..n {
+            if !self.buffers.dones[i] {
+                let row = i * amp..(i + 1) * amp;
+                let (live, term) = (&self.buffers.amp_obs, &mut self.buffers.terminal_amp_obs);
+                term[row.clone()].copy_from_slice(&live[row]);
+                let crow = i * critic..(i + 1) * critic;
+                let (live, term) = (
+                    &self.buffers.critic_obs,
+                    &mut self.buffers.terminal_critic_obs,
+                );
+                term[crow.clone()].copy_from_slice(&live[crow]);
+            }
+        }
+    }
+
+    /// Fills the actor, critic and AMP buffers from every env's current state.
+    fn observe_all(&mut self) {
+        let (a, c, m) = (
+            self.actor_layout.size,
+            self.critic_layout.size,
+            self.amp_layout.size,
+        );
+        let cx = self.shared.context();
+        let slots = &mut self.slots;
+        let b = &mut self.buffers;
+        self.pool_threads.install(|| {
+            slots
+                .par_iter_mut()
+                .zip(b.actor_obs.par_chunks_mut(a))
+                .zip(b.critic_obs.par_chunks_mut(c))
+                .zip(b.amp_obs.par_chunks_mut(m))
+                .for_each(|(((slot, actor), critic), amp)| {
+                    slot.write_blocks(&cx, &cx.cfg.actor_obs, actor, true);
+                    slot.write_blocks(&cx, &cx.cfg.critic_obs, critic, false);
+                    slot.write_blocks(&cx, &[ObsBlock::AmpState], amp, false);
+                })
+        });
+    }
+}
+
+/// Foot xy relative to the base at the nominal pose, base frame.
+fn nominal_foot_xy(robot: &Robot) -> Vec<[f64; 2]> {
+    let mut data = Data::new(&robot.model);
+    robot.place_at(&mut data, [0.0, 0.0, robot.spawn_height]);
+    robot
+        .foot_sites
+        .iter()
+        .map(|&s| {
+            let p = data.site_xpos()[s];
+            [p[0], p[1]]
+        })
+        .collect()
+}
+
+fn validate(cfg: &EnvConfig) -> Result<(), EnvError> {
+    let bad = |key, reason: &str| {
+        Err(EnvError::Invalid {
+            key,
+            reason: reason.into(),
+        })
+    };
+    if cfg.num_envs == 0 {
+        return bad("num_envs", "must be at least 1");
+    }
+    if cfg.decimation == 0 {
+        return bad("decimation", "must be at least 1");
+    }
+    if !(cfg.episode_length_s > 0.0) {
+        return bad("episode_length_s", "must be positive");
+    }
+    if cfg.actor_obs.is_empty() {
+        return bad("actor_obs", "lists no observation block");
+    }
+    if cfg.critic_obs.is_empty() {
+        return bad("critic_obs", "lists no observation block");
+    }
+    Ok(())
+}
