@@ -101,3 +101,40 @@ fn a_missing_robot_is_an_error_not_a_panic() {
     assert!(stderr.contains("no_such_robot"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
+    let out = gaitforge(&[
+        "bench",
+        "sim",
+        "--robot",
+        "hexapod",
+        "--envs",
+        "4",
+        "--threads",
+        "2",
+        "--seconds",
+        "0.05",
+        "--terrain",
+        "terrains/curriculum.toml",
+        "--random-actions",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    for key in [
+        "env_steps_per_s",
+        "raw_physics_steps_per_s",
+        "overhead_ratio",
+        "threads",
+        "envs",
+        "bytes_per_env",
+    ] {
+        assert!(report.get(key).is_some(), "{key} missing in {report}");
+    }
+    assert!(report["overhead_ratio"].as_f64().unwrap() > 0.0);
+}

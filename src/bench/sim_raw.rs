@@ -16,6 +16,10 @@ pub struct RawSimOptions {
     pub substeps: usize,
     /// Measure for at least this long, s.
     pub seconds: f64,
+    /// Spawn points (world; z is the ground there), cycled over the instances; empty = the
+    /// world origin. The env bench passes its own spawn points so both sides touch the same
+    /// terrain.
+    pub origins: Vec<[f64; 3]>,
 }
 
 impl Default for RawSimOptions {
@@ -25,6 +29,7 @@ impl Default for RawSimOptions {
             threads: 1,
             substeps: 4,
             seconds: 3.0,
+            origins: Vec::new(),
         }
     }
 }
@@ -43,8 +48,13 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
     let mut datas: Vec<Data> = (0..opts.envs)
         .map(|i| {
             let mut d = Data::new(model);
+            let o = if opts.origins.is_empty() {
+                [0.0; 3]
+            } else {
+                opts.origins[i % opts.origins.len()]
+            };
             // Spread envs so none share a contact configuration bit for bit.
-            robot.place_standing(&mut d, [0.0, 0.0], 0.001 * (i % 7) as f64);
+            robot.place_standing(&mut d, [o[0], o[1]], o[2] + 0.001 * (i % 7) as f64);
             d
         })
         .collect();

@@ -3,7 +3,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Subcommand};
 
-use crate::bench::{RawSimOptions, raw_sim_bench};
+use crate::bench::{EnvSimOptions, RawSimOptions, env_sim_bench, raw_sim_bench};
 use crate::robot::{Robot, robot_config_path};
 
 #[derive(Debug, Subcommand)]
@@ -32,29 +32,51 @@ pub struct SimArgs {
     /// Minimum measuring time, s.
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
+    /// Terrain preset (the env bench; default: the robot's flat floor).
+    #[arg(long, value_name = "PRESET.toml")]
+    pub terrain: Option<std::path::PathBuf>,
+    /// Random actions in [-1, 1] instead of zeros (the env bench).
+    #[arg(long)]
+    pub random_actions: bool,
 }
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         BenchCommand::Sim(args) => {
-            anyhow::ensure!(
-                args.raw,
-                "`bench sim` without --raw needs the environment, which is not built yet; use --raw"
-            );
             let path = robot_config_path(&args.robot);
-            let robot =
-                Robot::load(&path).with_context(|| format!("loading robot {}", args.robot))?;
-            let opts = RawSimOptions {
-                envs: args.envs,
-                threads: args.threads,
-                substeps: args.substeps,
-                seconds: args.seconds,
+            let report = if args.raw {
+                anyhow::ensure!(
+                    args.terrain.is_none(),
+                    "--raw steps the robot's own MJCF; drop --terrain or --raw"
+                );
+                let robot =
+                    Robot::load(&path).with_context(|| format!("loading robot {}", args.robot))?;
+                let opts = RawSimOptions {
+                    envs: args.envs,
+                    threads: args.threads,
+                    substeps: args.substeps,
+                    seconds: args.seconds,
+                    origins: Vec::new(),
+                };
+                eprintln!(
+                    "stepping {} x {} raw for {:.1} s with {} thread(s)...",
+                    opts.envs, robot.config.name, opts.seconds, opts.threads
+                );
+                raw_sim_bench(&robot, &opts)?
+            } else {
+                let opts = EnvSimOptions {
+                    envs: args.envs,
+                    threads: args.threads,
+                    seconds: args.seconds,
+                    random_actions: args.random_actions,
+                };
+                eprintln!(
+                    "stepping {} envs of {} for {:.1} s, then raw MuJoCo for as long, with {} thread(s)...",
+                    opts.envs, args.robot, opts.seconds, opts.threads
+                );
+                env_sim_bench(&path, args.terrain.as_deref(), &opts)
+                    .with_context(|| format!("benchmarking {}", args.robot))?
             };
-            eprintln!(
-                "stepping {} x {} for {:.1} s with {} thread(s)...",
-                opts.envs, robot.config.name, opts.seconds, opts.threads
-            );
-            let report = raw_sim_bench(&robot, &opts)?;
             println!("{report}");
             Ok(ExitCode::SUCCESS)
         }

@@ -244,7 +244,8 @@ impl VecEnv {
         self.observe_all();
     }
 
-    fn spawn_origin(&self, env: usize) -> [f64; 3] {
+    /// Where env `env`'s next episode spawns (world; z is the ground there).
+    pub fn spawn_origin(&self, env: usize) -> [f64; 3] {
         self.curriculum.as_ref().map_or([0.0; 3], |c| c.origin(env))
     }
 
@@ -294,6 +295,12 @@ impl VecEnv {
     pub fn state(&self, i: usize) -> &super::RobotState {
         &self.slots[i].state
     }
+    /// Overwrites env `i`'s velocities with NaN, as a blown-up simulation would: tests use
+    /// it to check that the env resets and counts such envs instead of crashing.
+    pub fn corrupt_state_for_test(&mut self, i: usize) {
+        self.slots[i].data.qvel_mut().fill(f64::NAN);
+    }
+
     /// Env `i`'s current command (vx, vy, yaw rate).
     pub fn command(&self, i: usize) -> [f64; 3] {
         self.slots[i].command.velocity
