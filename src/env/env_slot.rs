@@ -80,6 +80,9 @@ pub struct EnvSlot {
     pub last_tracking: f64,
     /// Where this episode spawned, world.
     pub origin: [f64; 3],
+    /// Past the curriculum's top level (the paper): a constant yaw-rate command, no heading
+    /// steering.
+    pub constant_yaw: bool,
 }
 
 /// Per-env stream: a function of (seed, env index) only, so results never depend on threads.
@@ -125,6 +128,7 @@ impl EnvSlot {
             finished: None,
             last_tracking: 0.0,
             origin,
+            constant_yaw: false,
         };
         slot.reset(cx, origin);
         slot
@@ -197,10 +201,14 @@ impl EnvSlot {
         self.push = [0.0; 2];
         self.state.capture(robot, &self.data, cx.policy_dt);
         self.state.forget_history(robot, &self.data);
-        if cx.cfg.commands.heading_command {
+        if self.steers_heading(cx) {
             self.command.track_heading(self.state.yaw);
         }
         self.update_gait_targets(cx);
+    }
+
+    fn steers_heading(&self, cx: &StepContext) -> bool {
+        cx.cfg.commands.heading_command && !self.constant_yaw
     }
 
     /// Applies one action (action order, unscaled) for `decimation` physics substeps, then
@@ -228,10 +236,10 @@ impl EnvSlot {
 
         // Commands: resample on the timer, heading mode steers the yaw rate.
         let resample = (cx.cfg.commands.resampling_time_s / cx.policy_dt).round() as u32;
-        if resample > 0 && self.episode_step % resample == 0 {
+        if resample > 0 && self.episode_step.is_multiple_of(resample) {
             self.command = Command::sample(&cx.cfg.commands, &mut self.rng);
         }
-        if cx.cfg.commands.heading_command {
+        if self.steers_heading(cx) {
             self.command.track_heading(self.state.yaw);
         }
         self.update_gait_targets(cx);
@@ -241,7 +249,7 @@ impl EnvSlot {
         self.push = [0.0; 2];
         let dr = &cx.cfg.randomization;
         let push_every = (dr.push_interval_s / cx.policy_dt).round() as u32;
-        if dr.enabled && push_every > 0 && self.episode_step % push_every == 0 {
+        if dr.enabled && push_every > 0 && self.episode_step.is_multiple_of(push_every) {
             self.push = [
                 symmetric(&mut self.rng, dr.max_push_vel),
                 symmetric(&mut self.rng, dr.max_push_vel),

@@ -86,13 +86,13 @@ fn randomized_copy(
     let b = robot.base_body;
     let m = model.body_mass()[b];
     let share = payload / (m + payload);
-    for k in 0..3 {
-        model.body_ipos_mut()[3 * b + k] += share * offset[k];
+    for (k, x) in offset.iter().enumerate() {
+        model.body_ipos_mut()[3 * b + k] += share * x;
     }
     let d2: f64 = offset.iter().map(|x| x * x).sum();
     let reduced = m * payload / (m + payload);
-    for k in 0..3 {
-        model.body_inertia_mut()[3 * b + k] += reduced * (d2 - offset[k] * offset[k]);
+    for (k, x) in offset.iter().enumerate() {
+        model.body_inertia_mut()[3 * b + k] += reduced * (d2 - x * x);
     }
     model.body_mass_mut()[b] = m + payload;
     // Ground friction: the ground geoms have priority, so their coefficient is the contact's.

@@ -22,7 +22,7 @@ enum Ground {
     /// The robot MJCF's own floor plane.
     Flat,
     /// A generated heightfield.
-    Grid(HeightGrid),
+    Grid(Box<HeightGrid>),
 }
 
 /// What every env reads during a step; split from the per-env state so both can be borrowed
@@ -50,7 +50,7 @@ impl Shared {
     fn context(&self) -> StepContext<'_> {
         let ground: &dyn GroundHeight = match &self.ground {
             Ground::Flat => &FlatGround,
-            Ground::Grid(grid) => grid,
+            Ground::Grid(grid) => grid.as_ref(),
         };
         StepContext {
             robot: &self.robot,
@@ -163,7 +163,12 @@ impl VecEnv {
                 let robot =
                     Robot::from_parts(robot.config, robot.config_path, robot.mjcf_path, model)?;
                 let curriculum = Curriculum::new(&tcfg.curriculum, &grid, cfg.num_envs, cfg.seed);
-                (robot, Ground::Grid(grid), Some(curriculum), tcfg.scan)
+                (
+                    robot,
+                    Ground::Grid(Box::new(grid)),
+                    Some(curriculum),
+                    tcfg.scan,
+                )
             }
         };
         let scan = HeightScan::new(&scan_cfg);
@@ -421,6 +426,7 @@ impl VecEnv {
                 };
                 curriculum.update(i, &stats);
                 self.origins[i] = curriculum.origin(i);
+                self.slots[i].constant_yaw = curriculum.constant_yaw(i);
             }
             self.tracking_sums[i] = 0.0;
             self.finished.push(summary);
@@ -510,7 +516,7 @@ fn validate(cfg: &EnvConfig) -> Result<(), EnvError> {
     if cfg.decimation == 0 {
         return bad("decimation", "must be at least 1");
     }
-    if !(cfg.episode_length_s > 0.0) {
+    if !(cfg.episode_length_s.is_finite() && cfg.episode_length_s > 0.0) {
         return bad("episode_length_s", "must be positive");
     }
     if cfg.actor_obs.is_empty() {
