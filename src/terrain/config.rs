@@ -320,7 +320,7 @@ impl TerrainConfig {
         };
         let mut table: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
         for item in overrides {
-            apply_override(&mut table, item).map_err(|m| parse(format!("--set {item}: {m}")))?;
+            crate::config::apply_override(&mut table, item).map_err(|e| parse(e.to_string()))?;
         }
         let config: TerrainConfig = toml::Value::Table(table)
             .try_into()
@@ -599,30 +599,6 @@ impl TerrainConfig {
 }
 
 /// Sets `a.b.c = value` in `table`; `value` is parsed as a TOML value, else taken as a string.
-fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), String> {
-    let (key, raw) = item
-        .split_once('=')
-        .ok_or_else(|| "expected key=value".to_string())?;
-    let key = key.trim();
-    let raw = raw.trim();
-    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => t.remove("v").expect("parsed key"),
-        Err(_) => toml::Value::String(raw.to_string()),
-    };
-    let parts: Vec<&str> = key.split('.').collect();
-    let mut cursor = table;
-    for part in &parts[..parts.len() - 1] {
-        let entry = cursor
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        cursor = entry
-            .as_table_mut()
-            .ok_or_else(|| format!("`{part}` is not a table"))?;
-    }
-    cursor.insert(parts[parts.len() - 1].to_string(), value);
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
