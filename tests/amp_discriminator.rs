@@ -16,7 +16,9 @@ use gaitforge::rl::amp::{Amp, AmpConfig, ExpertDataset, ReplayBuffer};
 const D: usize = 4;
 
 fn transitions(rng: &mut ChaCha8Rng, n: usize, center: f32, drift: f32) -> (Vec<f32>, Vec<f32>) {
-    let s: Vec<f32> = (0..n * D).map(|_| center + 0.3 * standard_normal(rng)).collect();
+    let s: Vec<f32> = (0..n * D)
+        .map(|_| center + 0.3 * standard_normal(rng))
+        .collect();
     let s1: Vec<f32> = s.iter().map(|x| x + drift).collect();
     (s, s1)
 }
@@ -42,18 +44,37 @@ fn discriminator_separates_and_ranks_distributions() {
     let (ps, ps1) = transitions(&mut rng, 10_000, -0.5, -0.1);
     replay.insert(&ps, &ps1);
 
-    let cfg = AmpConfig { state_dim: D, hidden: vec![64, 32], grad_shards: 4, tile: 64, seed: 2, ..Default::default() };
+    let cfg = AmpConfig {
+        state_dim: D,
+        hidden: vec![64, 32],
+        grad_shards: 4,
+        tile: 64,
+        seed: 2,
+        ..Default::default()
+    };
     let mut amp = Amp::new(cfg);
     amp.normalizer.update(expert.frames());
     amp.normalizer.update(&ps);
     let (es, es1) = transitions(&mut rng, 1000, 0.5, 0.1);
     let (qs, qs1) = transitions(&mut rng, 1000, -0.5, -0.1);
     let (ms, ms1) = transitions(&mut rng, 1000, 0.0, 0.0);
-    let before = (mean_reward(&mut amp, &es, &es1), mean_reward(&mut amp, &qs, &qs1));
+    let before = (
+        mean_reward(&mut amp, &es, &es1),
+        mean_reward(&mut amp, &qs, &qs1),
+    );
     let stats = amp.update(&replay, &expert, 150, 256, 1e-3, &mut rng);
-    let (re, rp, rm) = (mean_reward(&mut amp, &es, &es1), mean_reward(&mut amp, &qs, &qs1), mean_reward(&mut amp, &ms, &ms1));
-    eprintln!("style reward before {before:?}; after: expert {re:.3}, half-way {rm:.3}, policy {rp:.3}; {stats:?}");
+    let (re, rp, rm) = (
+        mean_reward(&mut amp, &es, &es1),
+        mean_reward(&mut amp, &qs, &qs1),
+        mean_reward(&mut amp, &ms, &ms1),
+    );
+    eprintln!(
+        "style reward before {before:?}; after: expert {re:.3}, half-way {rm:.3}, policy {rp:.3}; {stats:?}"
+    );
     assert!(re > 0.7, "expert reward {re}");
     assert!(rp < 0.3, "policy reward {rp}");
-    assert!(re > rm && rm > rp, "ranking expert {re} > half-way {rm} > policy {rp}");
+    assert!(
+        re > rm && rm > rp,
+        "ranking expert {re} > half-way {rm} > policy {rp}"
+    );
 }

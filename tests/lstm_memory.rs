@@ -18,7 +18,9 @@ const HIDDEN: usize = 24;
 
 fn batch(rng: &mut ChaCha8Rng) -> Vec<f32> {
     // Column t * BATCH + j is step t of sequence j.
-    (0..STEPS * BATCH).map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 }).collect()
+    (0..STEPS * BATCH)
+        .map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 })
+        .collect()
 }
 
 /// Forward (and, with `grads`, backward) on a batch; returns the MSE over steps >= K.
@@ -57,7 +59,15 @@ fn run(lstm: &Lstm, head: &Mlp, store: &ParamStore, x: &[f32], grads: Option<&mu
 fn lstm_recalls_an_input_from_k_steps_back() {
     let mut store = ParamStore::new();
     let lstm = Lstm::new(&mut store, "memory", 1, HIDDEN, 1);
-    let head = Mlp::new(&mut store, "head", HIDDEN, &[], 1, Activation::Identity, Activation::Identity);
+    let head = Mlp::new(
+        &mut store,
+        "head",
+        HIDDEN,
+        &[],
+        1,
+        Activation::Identity,
+        Activation::Identity,
+    );
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     lstm.init(&mut store, &mut rng);
     head.init(&mut store, &mut rng);
@@ -74,5 +84,8 @@ fn lstm_recalls_an_input_from_k_steps_back() {
     }
     let after = run(&lstm, &head, &store, &test_x, None);
     eprintln!("recall k={K}: MSE {before:.3} before, {after:.4} after training");
-    assert!(after < 0.05, "MSE {after} (before {before}); a memoryless model scores 1.0");
+    assert!(
+        after < 0.05,
+        "MSE {after} (before {before}); a memoryless model scores 1.0"
+    );
 }

@@ -9,7 +9,10 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use gaitforge::rl::{ActWorkspace, ActorCritic, ActorCriticConfig, PolicyOutput, Ppo, PpoConfig, RolloutStorage, StepRecord};
+use gaitforge::rl::{
+    ActWorkspace, ActorCritic, ActorCriticConfig, PolicyOutput, Ppo, PpoConfig, RolloutStorage,
+    StepRecord,
+};
 
 const ENVS: usize = 64;
 const HORIZON: usize = 40;
@@ -23,7 +26,12 @@ struct PointMass {
 
 impl PointMass {
     fn new(seed: u64) -> Self {
-        let mut s = Self { p: vec![0.0; 2 * ENVS], g: vec![0.0; 2 * ENVS], t: vec![0; ENVS], rng: ChaCha8Rng::seed_from_u64(seed) };
+        let mut s = Self {
+            p: vec![0.0; 2 * ENVS],
+            g: vec![0.0; 2 * ENVS],
+            t: vec![0; ENVS],
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        };
         for e in 0..ENVS {
             s.reset(e);
         }
@@ -37,8 +45,8 @@ impl PointMass {
         self.t[e] = 0;
     }
     fn obs(&self, out: &mut [f32]) {
-        for i in 0..2 * ENVS {
-            out[i] = self.p[i] - self.g[i];
+        for ((o, p), g) in out.iter_mut().zip(&self.p).zip(&self.g) {
+            *o = p - g;
         }
     }
     /// Steps all envs; returns (rewards, dones, timeouts); done envs are reset.
@@ -76,9 +84,18 @@ fn evaluate(ac: &ActorCritic, seed: u64) -> f32 {
 
 #[test]
 fn ppo_steers_a_point_mass_to_its_goal() {
-    let cfg = ActorCriticConfig { actor_hidden: vec![32, 32], critic_hidden: vec![32, 32], seed: 1, ..Default::default() };
+    let cfg = ActorCriticConfig {
+        actor_hidden: vec![32, 32],
+        critic_hidden: vec![32, 32],
+        seed: 1,
+        ..Default::default()
+    };
     let mut ac = ActorCritic::new(&cfg, 2, None, 2);
-    let pcfg = PpoConfig { tile: 128, grad_shards: 4, ..Default::default() };
+    let pcfg = PpoConfig {
+        tile: 128,
+        grad_shards: 4,
+        ..Default::default()
+    };
     let steps = pcfg.num_steps_per_env;
     let mut ppo = Ppo::new(pcfg.clone(), &ac);
     let mut storage = RolloutStorage::new(steps, ENVS, 2, None, 2);
@@ -110,12 +127,17 @@ fn ppo_steers_a_point_mass_to_its_goal() {
         env.obs(&mut obs);
         let (mut mu, mut last) = (vec![0f32; 2 * ENVS], vec![0f32; ENVS]);
         ac.evaluate(&obs, None, &mut ws, &mut mu, &mut last);
-        storage.compute_returns(&last, pcfg.gamma, pcfg.lam, true).unwrap();
+        storage
+            .compute_returns(&last, pcfg.gamma, pcfg.lam, true)
+            .unwrap();
         ppo.update(&mut ac, &storage, &mut rng);
         storage.clear();
     }
     let after = evaluate(&ac, 99);
     eprintln!("point mass: return {before:.2} before, {after:.2} after training");
-    assert!(after > -8.0, "return {after} (before training {before}); expected > -8");
+    assert!(
+        after > -8.0,
+        "return {after} (before training {before}); expected > -8"
+    );
     assert!(before < -15.0, "untrained return {before} should be poor");
 }

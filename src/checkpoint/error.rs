@@ -28,7 +28,9 @@ pub enum CheckpointError {
         len: u64,
     },
     /// The file ends inside a tensor's data.
-    #[error("checkpoint {path}: truncated inside tensor `{name}`: its data ends at byte {end} of the data section, which has {available}")]
+    #[error(
+        "checkpoint {path}: truncated inside tensor `{name}`: its data ends at byte {end} of the data section, which has {available}"
+    )]
     TruncatedTensor {
         /// The file.
         path: PathBuf,
@@ -72,7 +74,9 @@ pub enum CheckpointError {
         name: String,
     },
     /// A tensor has another shape than the network's.
-    #[error("checkpoint {path}: tensor `{name}` has shape {found:?}, the network needs {expected:?}")]
+    #[error(
+        "checkpoint {path}: tensor `{name}` has shape {found:?}, the network needs {expected:?}"
+    )]
     Shape {
         /// The file.
         path: PathBuf,

@@ -32,7 +32,11 @@ impl CheckpointMeta {
     pub fn new(kind: &str, stores: &[(&str, &ParamStore)]) -> Self {
         let shapes = stores
             .iter()
-            .flat_map(|(prefix, s)| s.specs().iter().map(move |t| (format!("{prefix}{}", t.name), t.shape.clone())))
+            .flat_map(|(prefix, s)| {
+                s.specs()
+                    .iter()
+                    .map(move |t| (format!("{prefix}{}", t.name), t.shape.clone()))
+            })
             .collect();
         Self {
             gaitforge_version: env!("CARGO_PKG_VERSION").to_string(),

@@ -1,6 +1,7 @@
 //! Command-line interface: argument parsing and the verbs' glue. `main.rs` only calls [`run`].
 
 mod bench;
+pub mod bench_learner;
 mod robots;
 mod terrain;
 

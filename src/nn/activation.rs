@@ -174,9 +174,9 @@ impl Activation {
             Activation::Identity => grad_map(dy, y, db, |_| 1.0),
             Activation::Elu => grad_map(dy, y, db, |y| if y > 0.0 { 1.0 } else { y + 1.0 }),
             Activation::Tanh => grad_map(dy, y, db, |y| 1.0 - y * y),
-            Activation::LeakyRelu => grad_map(dy, y, db, |y| {
-                if y > 0.0 { 1.0 } else { LEAKY_RELU_SLOPE }
-            }),
+            Activation::LeakyRelu => {
+                grad_map(dy, y, db, |y| if y > 0.0 { 1.0 } else { LEAKY_RELU_SLOPE })
+            }
         }
     }
 }
@@ -228,9 +228,13 @@ mod tests {
                 let y = a.apply(z as f32);
                 assert!((y as f64 - reference(a, z)).abs() < 1e-6, "{a:?} f({z})");
                 let d1 = (reference(a, z + h) - reference(a, z - h)) / (2.0 * h);
-                let d2 = (reference(a, z + h) - 2.0 * reference(a, z) + reference(a, z - h)) / (h * h);
+                let d2 =
+                    (reference(a, z + h) - 2.0 * reference(a, z) + reference(a, z - h)) / (h * h);
                 assert!((a.derivative(y) as f64 - d1).abs() < 1e-5, "{a:?} f'({z})");
-                assert!((a.second_derivative(y) as f64 - d2).abs() < 2e-3, "{a:?} f''({z})");
+                assert!(
+                    (a.second_derivative(y) as f64 - d2).abs() < 2e-3,
+                    "{a:?} f''({z})"
+                );
             }
         }
     }

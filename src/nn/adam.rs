@@ -75,7 +75,10 @@ impl Adam {
 
     /// Restores moments and step count.
     pub fn set_state(&mut self, m: &[f32], v: &[f32], t: u64) {
-        assert!(m.len() == self.m.len() && v.len() == self.v.len(), "adam: state size");
+        assert!(
+            m.len() == self.m.len() && v.len() == self.v.len(),
+            "adam: state size"
+        );
         self.m.copy_from_slice(m);
         self.v.copy_from_slice(v);
         self.t = t;
@@ -105,7 +108,12 @@ impl Adam {
         vectorized(
             #[inline(always)]
             || {
-                for (((p, &g), m), v) in params.iter_mut().zip(grads.iter()).zip(m.iter_mut()).zip(v.iter_mut()) {
+                for (((p, &g), m), v) in params
+                    .iter_mut()
+                    .zip(grads.iter())
+                    .zip(m.iter_mut())
+                    .zip(v.iter_mut())
+                {
                     *m = beta1 * *m + (1.0 - beta1) * g;
                     *v = beta2 * *v + (1.0 - beta2) * g * g;
                     *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);

@@ -7,7 +7,11 @@ use super::fastmath::vectorized;
 pub fn sum_of_squares(g: &[f32]) -> f64 {
     let mut acc = [0f32; 16];
     let chunks = g.chunks_exact(16);
-    let tail: f64 = chunks.remainder().iter().map(|&x| (x as f64) * (x as f64)).sum();
+    let tail: f64 = chunks
+        .remainder()
+        .iter()
+        .map(|&x| (x as f64) * (x as f64))
+        .sum();
     vectorized(
         #[inline(always)]
         || {

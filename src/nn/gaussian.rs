@@ -38,7 +38,10 @@ impl DiagGaussian {
 
     /// Sets every standard deviation to `std`.
     pub fn init(&self, store: &mut ParamStore, std: f32) {
-        assert!(std > 0.0, "gaussian head: initial std {std} must be positive");
+        assert!(
+            std > 0.0,
+            "gaussian head: initial std {std} must be positive"
+        );
         store.get_mut(self.log_std).fill(std.ln());
     }
 
@@ -82,7 +85,13 @@ impl DiagGaussian {
 
     /// KL(old || new) for one sample.
     #[inline]
-    pub fn kl(mu_old: &[f32], sigma_old: &[f32], mu: &[f32], log_std: &[f32], inv_var: &[f32]) -> f32 {
+    pub fn kl(
+        mu_old: &[f32],
+        sigma_old: &[f32],
+        mu: &[f32],
+        log_std: &[f32],
+        inv_var: &[f32],
+    ) -> f32 {
         let mut kl = 0.0;
         for k in 0..mu.len() {
             let d = mu_old[k] - mu[k];
@@ -130,7 +139,10 @@ mod tests {
         DiagGaussian::log_prob_grad(&mu, &inv_var, &a, 1.0, dmu, dls);
         assert_grads_match("gaussian log_prob", &g, &at, lp64, None);
 
-        let h: f64 = ls.iter().map(|&s| s as f64 + 0.5 * (2.0 * std::f64::consts::PI * std::f64::consts::E).ln()).sum();
+        let h: f64 = ls
+            .iter()
+            .map(|&s| s as f64 + 0.5 * (2.0 * std::f64::consts::PI * std::f64::consts::E).ln())
+            .sum();
         assert!((DiagGaussian::entropy(&ls) as f64 - h).abs() < 1e-5);
 
         // KL of a distribution to itself is 0, and matches the closed form otherwise.
@@ -140,7 +152,10 @@ mod tests {
         let kl64: f64 = (0..3)
             .map(|k| {
                 let (s1, s2) = (1.0f64, (ls[k] as f64).exp());
-                (s2 / s1).ln() + (s1 * s1 + (mu2[k] - mu[k]) as f64 * (mu2[k] - mu[k]) as f64) / (2.0 * s2 * s2) - 0.5
+                (s2 / s1).ln()
+                    + (s1 * s1 + (mu2[k] - mu[k]) as f64 * (mu2[k] - mu[k]) as f64)
+                        / (2.0 * s2 * s2)
+                    - 0.5
             })
             .sum();
         let ones = [1f32; 3];

@@ -69,7 +69,9 @@ pub fn assert_grads_match(
     assert_eq!(analytic.len(), at.len(), "{what}: gradient length");
     let n = at.len();
     let indices: Vec<usize> = match subset {
-        Some(m) if m < n => (0..m).map(|j| (j * n) / m + (j * 7919) % (n / m).max(1)).collect(),
+        Some(m) if m < n => (0..m)
+            .map(|j| (j * n) / m + (j * 7919) % (n / m).max(1))
+            .collect(),
         _ => (0..n).collect(),
     };
     let h = 1e-6;
@@ -98,7 +100,10 @@ pub fn assert_grads_match(
             analytic[k]
         );
     }
-    assert!(scale > 0.0, "{what}: all finite differences are zero; the check checks nothing");
+    assert!(
+        scale > 0.0,
+        "{what}: all finite differences are zero; the check checks nothing"
+    );
 }
 
 /// States after each step: `states[t][layer] = (h_t, c_t)`, each `[H x batch]`.
@@ -140,12 +145,13 @@ pub fn reference_lstm(
     let mut top = vec![0.0; hd * steps * batch];
     let mut states = Vec::with_capacity(steps);
     for t in 0..steps {
-        if let Some((k, fs)) = frozen {
-            if t > 0 && t % k == 0 {
-                for l in 0..nl {
-                    h[l] = fs[t - 1][l].0.clone();
-                    c[l] = fs[t - 1][l].1.clone();
-                }
+        if let Some((k, fs)) = frozen
+            && t > 0
+            && t % k == 0
+        {
+            for l in 0..nl {
+                h[l] = fs[t - 1][l].0.clone();
+                c[l] = fs[t - 1][l].1.clone();
             }
         }
         for j in 0..batch {

@@ -163,14 +163,20 @@ mod tests {
                 a[k] += h;
                 c[k] -= h;
                 let fd = (reference(&a, &x64) - reference(&c, &x64)) / (2.0 * h);
-                assert!((grads[k] as f64 - fd).abs() < 1e-4 * (1.0 + fd.abs()), "{act:?} p[{k}]");
+                assert!(
+                    (grads[k] as f64 - fd).abs() < 1e-4 * (1.0 + fd.abs()),
+                    "{act:?} p[{k}]"
+                );
             }
             for k in 0..x64.len() {
                 let (mut a, mut c) = (x64.clone(), x64.clone());
                 a[k] += h;
                 c[k] -= h;
                 let fd = (reference(&p64, &a) - reference(&p64, &c)) / (2.0 * h);
-                assert!((dx[k] as f64 - fd).abs() < 1e-4 * (1.0 + fd.abs()), "{act:?} x[{k}]");
+                assert!(
+                    (dx[k] as f64 - fd).abs() < 1e-4 * (1.0 + fd.abs()),
+                    "{act:?} x[{k}]"
+                );
             }
         }
     }

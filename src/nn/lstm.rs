@@ -127,7 +127,10 @@ impl LstmTape {
     /// (`[layers x H x batch]`), to start the next segment from.
     pub fn final_state(&self, h: &mut [f32], c: &mut [f32]) {
         let hb = self.hidden * self.batch;
-        assert!(h.len() == hb * self.layers.len() && c.len() == h.len(), "lstm final state: buffer size");
+        assert!(
+            h.len() == hb * self.layers.len() && c.len() == h.len(),
+            "lstm final state: buffer size"
+        );
         let t0 = (self.steps - 1) * hb;
         for (k, l) in self.layers.iter().enumerate() {
             h[k * hb..(k + 1) * hb].copy_from_slice(&l.h[t0..t0 + hb]);
@@ -249,7 +252,11 @@ impl Lstm {
         tape: &mut LstmTape,
     ) {
         let hd = self.hidden;
-        assert!(steps > 0 && x.ncols().is_multiple_of(steps), "lstm forward: {} columns for {steps} steps", x.ncols());
+        assert!(
+            steps > 0 && x.ncols().is_multiple_of(steps),
+            "lstm forward: {} columns for {steps} steps",
+            x.ncols()
+        );
         let batch = x.ncols() / steps;
         assert!(
             batch <= tape.max_batch && steps <= tape.max_steps,
@@ -258,7 +265,10 @@ impl Lstm {
             tape.max_steps
         );
         assert_eq!(x.nrows(), self.input_dim(), "lstm forward: input rows");
-        assert!(h0.len() == self.state_len(batch) && c0.len() == h0.len(), "lstm forward: state size");
+        assert!(
+            h0.len() == self.state_len(batch) && c0.len() == h0.len(),
+            "lstm forward: state size"
+        );
         if let Some(m) = mask {
             assert_eq!(m.len(), steps * batch, "lstm forward: mask size");
         }
@@ -269,10 +279,24 @@ impl Lstm {
         for (k, layer) in self.layers.iter().enumerate() {
             let (below, rest) = tape.layers.split_at_mut(k);
             let lt = &mut rest[0];
-            let input = if k == 0 { x } else { cm(&below[k - 1].h, hd, n) };
+            let input = if k == 0 {
+                x
+            } else {
+                cm(&below[k - 1].h, hd, n)
+            };
             // Input-to-hidden for every step at once.
-            gemm(cm_mut(&mut lt.gates, 4 * hd, n), false, rm(layer.w_ih.of(params), 4 * hd, layer.in_dim), input);
-            for ((b, &bi), &bh) in tape.bias.iter_mut().zip(layer.b_ih.of(params)).zip(layer.b_hh.of(params)) {
+            gemm(
+                cm_mut(&mut lt.gates, 4 * hd, n),
+                false,
+                rm(layer.w_ih.of(params), 4 * hd, layer.in_dim),
+                input,
+            );
+            for ((b, &bi), &bh) in tape
+                .bias
+                .iter_mut()
+                .zip(layer.b_ih.of(params))
+                .zip(layer.b_hh.of(params))
+            {
                 *b = bi + bh;
             }
             let w_hh = rm(layer.w_hh.of(params), 4 * hd, hd);
@@ -280,7 +304,10 @@ impl Lstm {
                 let cols = t * batch..(t + 1) * batch;
                 // Previous state, masked at resets.
                 {
-                    let (hp, cp) = (&mut lt.h_prev[t * hb..(t + 1) * hb], &mut lt.c_prev[t * hb..(t + 1) * hb]);
+                    let (hp, cp) = (
+                        &mut lt.h_prev[t * hb..(t + 1) * hb],
+                        &mut lt.c_prev[t * hb..(t + 1) * hb],
+                    );
                     if t == 0 {
                         hp.copy_from_slice(&h0[k * hb..(k + 1) * hb]);
                         cp.copy_from_slice(&c0[k * hb..(k + 1) * hb]);
@@ -298,7 +325,12 @@ impl Lstm {
                     }
                 }
                 let g = &mut lt.gates[4 * t * hb..4 * (t + 1) * hb];
-                gemm(cm_mut(g, 4 * hd, batch), true, w_hh, cm(&lt.h_prev[t * hb..(t + 1) * hb], hd, batch));
+                gemm(
+                    cm_mut(g, 4 * hd, batch),
+                    true,
+                    w_hh,
+                    cm(&lt.h_prev[t * hb..(t + 1) * hb], hd, batch),
+                );
                 gates_forward(
                     g,
                     &tape.bias,
@@ -316,6 +348,7 @@ impl Lstm {
     /// `tape.output_grad_mut()` (the gradient with respect to the final state is taken as zero),
     /// accumulates parameter gradients into `grads`, writes dL/dx `[in x steps*batch]` into `dx`
     /// when given. `truncation`: see the module documentation.
+    #[allow(clippy::too_many_arguments)]
     pub fn backward(
         &self,
         params: &[f32],
@@ -329,7 +362,11 @@ impl Lstm {
         let hd = self.hidden;
         let (batch, steps) = (tape.batch, tape.steps);
         let (hb, n) = (hd * batch, steps * batch);
-        assert_eq!(x.ncols(), n, "lstm backward: input is not the forward's tile");
+        assert_eq!(
+            x.ncols(),
+            n,
+            "lstm backward: input is not the forward's tile"
+        );
         let trunc = truncation.unwrap_or(usize::MAX).max(1);
         for k in (0..self.layers.len()).rev() {
             let layer = &self.layers[k];
@@ -355,7 +392,12 @@ impl Lstm {
                     hd,
                 );
                 if t > 0 && t % trunc != 0 {
-                    gemm(cm_mut(&mut tape.dh_prev, hd, batch), false, w_hh.transpose(), cm(dg, 4 * hd, batch));
+                    gemm(
+                        cm_mut(&mut tape.dh_prev, hd, batch),
+                        false,
+                        w_hh.transpose(),
+                        cm(dg, 4 * hd, batch),
+                    );
                     tape.dh_carry[..hb].copy_from_slice(&tape.dh_prev[..hb]);
                     if let Some(m) = mask {
                         for (j, &mj) in m[t * batch..(t + 1) * batch].iter().enumerate() {
@@ -371,9 +413,23 @@ impl Lstm {
                 }
             }
             let dgm = cm(&tape.dgates, 4 * hd, n);
-            gemm(rm_mut(layer.w_hh.of_mut(grads), 4 * hd, hd), true, dgm, cm(&lt.h_prev, hd, n).transpose());
-            let input = if k == 0 { x } else { cm(&tape.layers[k - 1].h, hd, n) };
-            gemm(rm_mut(layer.w_ih.of_mut(grads), 4 * hd, layer.in_dim), true, dgm, input.transpose());
+            gemm(
+                rm_mut(layer.w_hh.of_mut(grads), 4 * hd, hd),
+                true,
+                dgm,
+                cm(&lt.h_prev, hd, n).transpose(),
+            );
+            let input = if k == 0 {
+                x
+            } else {
+                cm(&tape.layers[k - 1].h, hd, n)
+            };
+            gemm(
+                rm_mut(layer.w_ih.of_mut(grads), 4 * hd, layer.in_dim),
+                true,
+                dgm,
+                input.transpose(),
+            );
             for (g, &d) in layer.b_ih.of_mut(grads).iter_mut().zip(&tape.dbias) {
                 *g += d;
             }
@@ -382,7 +438,12 @@ impl Lstm {
             }
             let w_ih = rm(layer.w_ih.of(params), 4 * hd, layer.in_dim);
             if k > 0 {
-                gemm(cm_mut(&mut tape.dh_below, hd, n), false, w_ih.transpose(), dgm);
+                gemm(
+                    cm_mut(&mut tape.dh_below, hd, n),
+                    false,
+                    w_ih.transpose(),
+                    dgm,
+                );
                 std::mem::swap(&mut tape.dh, &mut tape.dh_below);
             } else if let Some(dx) = dx.take() {
                 gemm(dx, false, w_ih.transpose(), dgm);
@@ -547,7 +608,15 @@ mod tests {
             tape.output_grad_mut().copy_from_slice(&u);
             let mut grads = store.zeros_like();
             let mut dx = vec![0f32; input * n];
-            lstm.backward(p, &mut grads, cm(&x, input, n), Some(&mask), trunc, &mut tape, Some(cm_mut(&mut dx, input, n)));
+            lstm.backward(
+                p,
+                &mut grads,
+                cm(&x, input, n),
+                Some(&mask),
+                trunc,
+                &mut tape,
+                Some(cm_mut(&mut dx, input, n)),
+            );
             let frozen = trunc.map(|k| (k, &base.states));
             let loss = |p: &[f64], x: &[f64]| -> f64 {
                 let r = reference_lstm(&lstm, p, x, steps, batch, &h64, &c64, &mask, frozen);
@@ -570,13 +639,37 @@ mod tests {
         uniform(&mut rng, &mut x, 1.0);
         let z = vec![0f32; lstm.state_len(batch)];
         let mut tape = lstm.tape(batch, 6);
-        lstm.forward(store.values(), cm(&x, input, 6 * batch), 6, &z, &z, None, &mut tape);
+        lstm.forward(
+            store.values(),
+            cm(&x, input, 6 * batch),
+            6,
+            &z,
+            &z,
+            None,
+            &mut tape,
+        );
         let full = tape.output().to_vec();
-        lstm.forward(store.values(), cm(&x, input, 4 * batch), 4, &z, &z, None, &mut tape);
+        lstm.forward(
+            store.values(),
+            cm(&x, input, 4 * batch),
+            4,
+            &z,
+            &z,
+            None,
+            &mut tape,
+        );
         let (mut h, mut c) = (z.clone(), z.clone());
         tape.final_state(&mut h, &mut c);
         let split = 4 * batch * input;
-        lstm.forward(store.values(), cm(&x[split..], input, 2 * batch), 2, &h, &c, None, &mut tape);
+        lstm.forward(
+            store.values(),
+            cm(&x[split..], input, 2 * batch),
+            2,
+            &h,
+            &c,
+            None,
+            &mut tape,
+        );
         for (a, b) in tape.output().iter().zip(&full[4 * batch * hd..]) {
             assert!((a - b).abs() < 1e-6);
         }

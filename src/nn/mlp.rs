@@ -184,7 +184,11 @@ impl Mlp {
             "mlp forward: tile of {batch} samples, tape holds {}",
             tape.max_batch
         );
-        assert_eq!(x.nrows(), self.layers[start].in_dim, "mlp forward: input rows");
+        assert_eq!(
+            x.nrows(),
+            self.layers[start].in_dim,
+            "mlp forward: input rows"
+        );
         tape.batch = batch;
         for l in start..self.layers.len() {
             let (before, rest) = tape.outs.split_at_mut(l);
@@ -222,7 +226,11 @@ impl Mlp {
         mut dx: Option<MatMut<'_, f32>>,
     ) {
         let batch = tape.batch;
-        assert_eq!(x.ncols(), batch, "mlp backward: input is not the forward's tile");
+        assert_eq!(
+            x.ncols(),
+            batch,
+            "mlp backward: input is not the forward's tile"
+        );
         for l in (start..self.layers.len()).rev() {
             let layer = &self.layers[l];
             let n = layer.out_dim * batch;
@@ -261,7 +269,10 @@ mod tests {
     #[test]
     fn mlp_gradients_match_finite_differences() {
         let (i, b) = (6, 9);
-        for (hidden, out_act) in [(Activation::Elu, Activation::Tanh), (Activation::LeakyRelu, Activation::Identity)] {
+        for (hidden, out_act) in [
+            (Activation::Elu, Activation::Tanh),
+            (Activation::LeakyRelu, Activation::Identity),
+        ] {
             let mut store = ParamStore::new();
             let mlp = Mlp::new(&mut store, "m", i, &[8, 5], 3, hidden, out_act);
             let mut rng = ChaCha8Rng::seed_from_u64(4);
@@ -283,9 +294,19 @@ mod tests {
             tape.output_grad_mut().copy_from_slice(&u);
             let mut grads = store.zeros_like();
             let mut dx = vec![0f32; i * b];
-            mlp.backward(p, &mut grads, cm(&x, i, b), &mut tape, Some(cm_mut(&mut dx, i, b)));
+            mlp.backward(
+                p,
+                &mut grads,
+                cm(&x, i, b),
+                &mut tape,
+                Some(cm_mut(&mut dx, i, b)),
+            );
             let loss = |p: &[f64], x: &[f64]| -> f64 {
-                reference_mlp(&mlp, p, x, b).iter().zip(&u).map(|(y, &u)| y * u as f64).sum()
+                reference_mlp(&mlp, p, x, b)
+                    .iter()
+                    .zip(&u)
+                    .map(|(y, &u)| y * u as f64)
+                    .sum()
             };
             assert_grads_match("mlp params", &grads, &p64, |p| loss(p, &x64), None);
             assert_grads_match("mlp input", &dx, &x64, |x| loss(&p64, x), None);

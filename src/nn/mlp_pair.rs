@@ -63,7 +63,10 @@ impl MlpPair {
         b: MlpShape<'_>,
         hidden: Activation,
     ) -> Self {
-        assert!(!a.hidden.is_empty() && !b.hidden.is_empty(), "mlp pair: no hidden layer");
+        assert!(
+            !a.hidden.is_empty() && !b.hidden.is_empty(),
+            "mlp pair: no hidden layer"
+        );
         let (ha, hb) = (a.hidden[0], b.hidden[0]);
         let wa = store.alloc(format!("{}.0.weight", a.prefix), &[ha, in_dim]);
         let wb = store.alloc(format!("{}.0.weight", b.prefix), &[hb, in_dim]);
@@ -74,7 +77,12 @@ impl MlpPair {
             let mut layers = vec![Linear::from_parts(in_dim, s.hidden[0], w, bias)];
             let dims: Vec<usize> = s.hidden.iter().copied().chain([s.out_dim]).collect();
             for (k, d) in dims.windows(2).enumerate() {
-                layers.push(Linear::new(store, &format!("{}.{}", s.prefix, 2 * (k + 1)), d[0], d[1]));
+                layers.push(Linear::new(
+                    store,
+                    &format!("{}.{}", s.prefix, 2 * (k + 1)),
+                    d[0],
+                    d[1],
+                ));
             }
             Mlp::from_layers(layers, hidden, s.output)
         };
@@ -118,8 +126,10 @@ impl MlpPair {
         let ha = self.a.layers()[0].out_dim;
         self.stacked.forward(params, x, &mut tape.h1, self.hidden);
         let h1 = cm(&tape.h1, h, batch);
-        self.a.forward_from(1, params, h1.subrows(0, ha), &mut tape.a);
-        self.b.forward_from(1, params, h1.subrows(ha, h - ha), &mut tape.b);
+        self.a
+            .forward_from(1, params, h1.subrows(0, ha), &mut tape.a);
+        self.b
+            .forward_from(1, params, h1.subrows(ha, h - ha), &mut tape.b);
     }
 
     /// Backward of both members (dL/d(output) written into `tape.a.output_grad_mut()` and
@@ -139,8 +149,14 @@ impl MlpPair {
             let (da, db) = cm_mut(&mut tape.dh1, h, batch).split_at_row_mut(ha);
             self.a
                 .backward_to(1, params, grads, h1.subrows(0, ha), &mut tape.a, Some(da));
-            self.b
-                .backward_to(1, params, grads, h1.subrows(ha, h - ha), &mut tape.b, Some(db));
+            self.b.backward_to(
+                1,
+                params,
+                grads,
+                h1.subrows(ha, h - ha),
+                &mut tape.b,
+                Some(db),
+            );
         }
         let dz = &mut tape.dh1[..h * batch];
         self.hidden
@@ -166,8 +182,18 @@ mod tests {
         let pair = MlpPair::new(
             &mut store,
             i,
-            MlpShape { prefix: "actor", hidden: &[7, 4], out_dim: 3, output: Activation::Identity },
-            MlpShape { prefix: "critic", hidden: &[6, 8], out_dim: 1, output: Activation::Identity },
+            MlpShape {
+                prefix: "actor",
+                hidden: &[7, 4],
+                out_dim: 3,
+                output: Activation::Identity,
+            },
+            MlpShape {
+                prefix: "critic",
+                hidden: &[6, 8],
+                out_dim: 1,
+                output: Activation::Identity,
+            },
             Activation::Elu,
         );
         assert_eq!(store.specs()[0].name, "actor.0.weight");
@@ -186,10 +212,20 @@ mod tests {
         pair.forward(p, cm(&x, i, bsz), &mut tape);
         let p64: Vec<f64> = p.iter().map(|&v| v as f64).collect();
         let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
-        for (a, r) in tape.a.output().iter().zip(reference_mlp(&pair.a, &p64, &x64, bsz)) {
+        for (a, r) in tape
+            .a
+            .output()
+            .iter()
+            .zip(reference_mlp(&pair.a, &p64, &x64, bsz))
+        {
             assert!((*a as f64 - r).abs() < 1e-5);
         }
-        for (a, r) in tape.b.output().iter().zip(reference_mlp(&pair.b, &p64, &x64, bsz)) {
+        for (a, r) in tape
+            .b
+            .output()
+            .iter()
+            .zip(reference_mlp(&pair.b, &p64, &x64, bsz))
+        {
             assert!((*a as f64 - r).abs() < 1e-5);
         }
         tape.a.output_grad_mut().copy_from_slice(&ua);

@@ -40,7 +40,11 @@ impl Normalizer {
     /// Merges a batch `[n x dim]` (row-major, one sample per row) into the statistics.
     pub fn update(&mut self, batch: &[f32]) {
         let d = self.dim();
-        assert!(d > 0 && batch.len().is_multiple_of(d), "normalizer: batch of {} values is not [n x {d}]", batch.len());
+        assert!(
+            d > 0 && batch.len().is_multiple_of(d),
+            "normalizer: batch of {} values is not [n x {d}]",
+            batch.len()
+        );
         let n = (batch.len() / d) as f64;
         if n == 0.0 {
             return;
@@ -72,9 +76,17 @@ impl Normalizer {
     /// Normalizes `[n x dim]` in place.
     pub fn normalize(&self, x: &mut [f32]) {
         let d = self.dim();
-        assert!(x.len().is_multiple_of(d), "normalizer: {} values are not [n x {d}]", x.len());
+        assert!(
+            x.len().is_multiple_of(d),
+            "normalizer: {} values are not [n x {d}]",
+            x.len()
+        );
         let mean: Vec<f32> = self.mean.iter().map(|&m| m as f32).collect();
-        let inv: Vec<f32> = self.var.iter().map(|&v| (1.0 / (v + self.eps).sqrt()) as f32).collect();
+        let inv: Vec<f32> = self
+            .var
+            .iter()
+            .map(|&v| (1.0 / (v + self.eps).sqrt()) as f32)
+            .collect();
         let c = self.clip;
         for row in x.chunks_exact_mut(d) {
             for ((v, &m), &s) in row.iter_mut().zip(&mean).zip(&inv) {
@@ -90,7 +102,9 @@ mod tests {
 
     #[test]
     fn batched_updates_equal_one_pass_statistics() {
-        let data: Vec<f32> = (0..300).map(|i| ((i * 37) % 101) as f32 * 0.1 + (i % 3) as f32).collect();
+        let data: Vec<f32> = (0..300)
+            .map(|i| ((i * 37) % 101) as f32 * 0.1 + (i % 3) as f32)
+            .collect();
         let mut n = Normalizer::new(3, 1e-8, 10.0);
         n.update(&data[..90]);
         n.update(&data[90..]);

@@ -104,7 +104,10 @@ impl ParamStore {
             self.find(&name).is_none(),
             "parameter store: tensor `{name}` allocated twice"
         );
-        assert!(!shape.is_empty(), "parameter store: tensor `{name}` has no shape");
+        assert!(
+            !shape.is_empty(),
+            "parameter store: tensor `{name}` has no shape"
+        );
         let len = shape.iter().product();
         let id = TensorId {
             offset: self.values.len(),

@@ -75,17 +75,23 @@ impl<S: Send, W: Send> Shards<S, W> {
 }
 
 /// `out[k] = sum_s parts(s)[k]`, summed in shard order (deterministic), parallel over k.
-pub fn reduce_in_order<'a, S: Sync>(shards: &'a [S], part: impl Fn(&'a S) -> &'a [f32] + Sync, out: &mut [f32]) {
+pub fn reduce_in_order<'a, S: Sync>(
+    shards: &'a [S],
+    part: impl Fn(&'a S) -> &'a [f32] + Sync,
+    out: &mut [f32],
+) {
     const BLOCK: usize = 4096;
-    out.par_chunks_mut(BLOCK).enumerate().for_each(|(b, chunk)| {
-        let r = b * BLOCK..b * BLOCK + chunk.len();
-        chunk.copy_from_slice(&part(&shards[0])[r.clone()]);
-        for s in &shards[1..] {
-            for (o, &x) in chunk.iter_mut().zip(&part(s)[r.clone()]) {
-                *o += x;
+    out.par_chunks_mut(BLOCK)
+        .enumerate()
+        .for_each(|(b, chunk)| {
+            let r = b * BLOCK..b * BLOCK + chunk.len();
+            chunk.copy_from_slice(&part(&shards[0])[r.clone()]);
+            for s in &shards[1..] {
+                for (o, &x) in chunk.iter_mut().zip(&part(s)[r.clone()]) {
+                    *o += x;
+                }
             }
-        }
-    });
+        });
 }
 
 #[cfg(test)]
@@ -101,7 +107,10 @@ mod tests {
         }
         assert_eq!(all, (0..n).collect::<Vec<_>>());
         let run = |threads: usize| -> Vec<f32> {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| {
                 let mut sh = Shards::new(5, |_| vec![0f32; 10], || vec![0f32; 3]);
                 sh.run(|i, s, w| {

@@ -23,7 +23,9 @@ use rayon::prelude::*;
 
 use super::config::{ActorCriticConfig, EncodersConfig};
 use crate::nn::gemm::{cm, cm_mut};
-use crate::nn::{Activation, DiagGaussian, Mlp, MlpPair, MlpPairTape, MlpShape, MlpTape, ParamStore};
+use crate::nn::{
+    Activation, DiagGaussian, Mlp, MlpPair, MlpPairTape, MlpShape, MlpTape, ParamStore,
+};
 
 /// The paper's stage-2 actor.
 #[derive(Clone, Debug, PartialEq)]
@@ -119,7 +121,12 @@ pub struct ActorCritic {
 impl ActorCritic {
     /// Builds and initializes the networks. `critic_obs_dim = None`: the critic reads the
     /// policy observation.
-    pub fn new(cfg: &ActorCriticConfig, obs_dim: usize, critic_obs_dim: Option<usize>, act_dim: usize) -> Self {
+    pub fn new(
+        cfg: &ActorCriticConfig,
+        obs_dim: usize,
+        critic_obs_dim: Option<usize>,
+        act_dim: usize,
+    ) -> Self {
         let mut store = ParamStore::new();
         let act = cfg.activation;
         let critic_in = critic_obs_dim.unwrap_or(obs_dim);
@@ -127,24 +134,97 @@ impl ActorCritic {
             (None, None) => Nets::Shared(MlpPair::new(
                 &mut store,
                 obs_dim,
-                MlpShape { prefix: "actor", hidden: &cfg.actor_hidden, out_dim: act_dim, output: cfg.actor_output_activation },
-                MlpShape { prefix: "critic", hidden: &cfg.critic_hidden, out_dim: 1, output: Activation::Identity },
+                MlpShape {
+                    prefix: "actor",
+                    hidden: &cfg.actor_hidden,
+                    out_dim: act_dim,
+                    output: cfg.actor_output_activation,
+                },
+                MlpShape {
+                    prefix: "critic",
+                    hidden: &cfg.critic_hidden,
+                    out_dim: 1,
+                    output: Activation::Identity,
+                },
                 act,
             )),
             (None, Some(_)) => Nets::Mlp {
-                actor: Mlp::new(&mut store, "actor", obs_dim, &cfg.actor_hidden, act_dim, act, cfg.actor_output_activation),
-                critic: Mlp::new(&mut store, "critic", critic_in, &cfg.critic_hidden, 1, act, Activation::Identity),
+                actor: Mlp::new(
+                    &mut store,
+                    "actor",
+                    obs_dim,
+                    &cfg.actor_hidden,
+                    act_dim,
+                    act,
+                    cfg.actor_output_activation,
+                ),
+                critic: Mlp::new(
+                    &mut store,
+                    "critic",
+                    critic_in,
+                    &cfg.critic_hidden,
+                    1,
+                    act,
+                    Activation::Identity,
+                ),
             },
             (Some(enc), _) => {
-                for (what, s) in [("terrain", enc.terrain.input), ("privileged", enc.privileged.input), ("proprio", enc.proprio)] {
-                    assert!(s.end() <= obs_dim, "actor-critic: {what} slice {s:?} exceeds the observation ({obs_dim})");
+                for (what, s) in [
+                    ("terrain", enc.terrain.input),
+                    ("privileged", enc.privileged.input),
+                    ("proprio", enc.proprio),
+                ] {
+                    assert!(
+                        s.end() <= obs_dim,
+                        "actor-critic: {what} slice {s:?} exceeds the observation ({obs_dim})"
+                    );
                 }
-                let terrain = Mlp::new(&mut store, "terrain_encoder", enc.terrain.input.len, &enc.terrain.hidden, enc.terrain.latent, act, Activation::Identity);
-                let privileged = Mlp::new(&mut store, "privileged_encoder", enc.privileged.input.len, &enc.privileged.hidden, enc.privileged.latent, act, Activation::Identity);
+                let terrain = Mlp::new(
+                    &mut store,
+                    "terrain_encoder",
+                    enc.terrain.input.len,
+                    &enc.terrain.hidden,
+                    enc.terrain.latent,
+                    act,
+                    Activation::Identity,
+                );
+                let privileged = Mlp::new(
+                    &mut store,
+                    "privileged_encoder",
+                    enc.privileged.input.len,
+                    &enc.privileged.hidden,
+                    enc.privileged.latent,
+                    act,
+                    Activation::Identity,
+                );
                 let low_in = enc.terrain.latent + enc.privileged.latent + enc.proprio.len;
-                let low_level = Mlp::new(&mut store, "actor", low_in, &cfg.actor_hidden, act_dim, act, cfg.actor_output_activation);
-                let critic = Mlp::new(&mut store, "critic", critic_in, &cfg.critic_hidden, 1, act, Activation::Identity);
-                Nets::Encoded { actor: EncodedActor { terrain, privileged, low_level, layout: enc.clone() }, critic }
+                let low_level = Mlp::new(
+                    &mut store,
+                    "actor",
+                    low_in,
+                    &cfg.actor_hidden,
+                    act_dim,
+                    act,
+                    cfg.actor_output_activation,
+                );
+                let critic = Mlp::new(
+                    &mut store,
+                    "critic",
+                    critic_in,
+                    &cfg.critic_hidden,
+                    1,
+                    act,
+                    Activation::Identity,
+                );
+                Nets::Encoded {
+                    actor: EncodedActor {
+                        terrain,
+                        privileged,
+                        low_level,
+                        layout: enc.clone(),
+                    },
+                    critic,
+                }
             }
         };
         let head = DiagGaussian::new(&mut store, "log_std", act_dim);
@@ -163,7 +243,15 @@ impl ActorCritic {
             }
         }
         head.init(&mut store, cfg.init_noise_std);
-        Self { params: store, head, cfg: cfg.clone(), obs_dim, critic_obs_dim, act_dim, nets }
+        Self {
+            params: store,
+            head,
+            cfg: cfg.clone(),
+            obs_dim,
+            critic_obs_dim,
+            act_dim,
+            nets,
+        }
     }
 
     /// The configuration it was built from.
@@ -210,7 +298,10 @@ impl ActorCritic {
             Nets::Shared(p) => p.a.macs_per_sample() + p.b.macs_per_sample(),
             Nets::Mlp { actor, critic } => actor.macs_per_sample() + critic.macs_per_sample(),
             Nets::Encoded { actor, critic } => {
-                actor.terrain.macs_per_sample() + actor.privileged.macs_per_sample() + actor.low_level.macs_per_sample() + critic.macs_per_sample()
+                actor.terrain.macs_per_sample()
+                    + actor.privileged.macs_per_sample()
+                    + actor.low_level.macs_per_sample()
+                    + critic.macs_per_sample()
             }
         }
     }
@@ -218,12 +309,21 @@ impl ActorCritic {
     /// Multiply-adds per sample of the backward pass (no input gradient of the first layers).
     pub fn backward_macs_per_sample(&self) -> usize {
         let mlp = |m: &Mlp, input_grad: bool| -> usize {
-            m.layers().iter().enumerate().map(|(k, l)| l.in_dim * l.out_dim * if k == 0 && !input_grad { 1 } else { 2 }).sum()
+            m.layers()
+                .iter()
+                .enumerate()
+                .map(|(k, l)| l.in_dim * l.out_dim * if k == 0 && !input_grad { 1 } else { 2 })
+                .sum()
         };
         match &self.nets {
             Nets::Shared(p) => mlp(&p.a, false) + mlp(&p.b, false),
             Nets::Mlp { actor, critic } => mlp(actor, false) + mlp(critic, false),
-            Nets::Encoded { actor, critic } => mlp(&actor.terrain, false) + mlp(&actor.privileged, false) + mlp(&actor.low_level, true) + mlp(critic, false),
+            Nets::Encoded { actor, critic } => {
+                mlp(&actor.terrain, false)
+                    + mlp(&actor.privileged, false)
+                    + mlp(&actor.low_level, true)
+                    + mlp(critic, false)
+            }
         }
     }
 
@@ -231,7 +331,10 @@ impl ActorCritic {
     pub fn tape(&self, tile: usize) -> AcTape {
         let inner = match &self.nets {
             Nets::Shared(p) => TapeInner::Shared(p.tape(tile)),
-            Nets::Mlp { actor, critic } => TapeInner::Mlp { actor: actor.tape(tile), critic: critic.tape(tile) },
+            Nets::Mlp { actor, critic } => TapeInner::Mlp {
+                actor: actor.tape(tile),
+                critic: critic.tape(tile),
+            },
             Nets::Encoded { actor, critic } => TapeInner::Encoded {
                 terrain: actor.terrain.tape(tile),
                 privileged: actor.privileged.tape(tile),
@@ -246,8 +349,19 @@ impl ActorCritic {
 
     /// Forward on a tile: `obs` `[obs_dim x b]`, `critic_obs` `[critic_obs_dim x b]` when the
     /// critic has its own input.
-    pub fn forward(&self, p: &[f32], obs: &[f32], critic_obs: Option<&[f32]>, batch: usize, tape: &mut AcTape) {
-        assert!(batch <= tape.tile, "actor-critic: tile of {batch} > tape's {}", tape.tile);
+    pub fn forward(
+        &self,
+        p: &[f32],
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        batch: usize,
+        tape: &mut AcTape,
+    ) {
+        assert!(
+            batch <= tape.tile,
+            "actor-critic: tile of {batch} > tape's {}",
+            tape.tile
+        );
         let x = cm(obs, self.obs_dim, batch);
         let cx = match (self.critic_obs_dim, critic_obs) {
             (Some(d), Some(c)) => cm(c, d, batch),
@@ -256,14 +370,38 @@ impl ActorCritic {
         };
         match (&self.nets, &mut tape.inner) {
             (Nets::Shared(pair), TapeInner::Shared(t)) => pair.forward(p, x, t),
-            (Nets::Mlp { actor, critic }, TapeInner::Mlp { actor: ta, critic: tc }) => {
+            (
+                Nets::Mlp { actor, critic },
+                TapeInner::Mlp {
+                    actor: ta,
+                    critic: tc,
+                },
+            ) => {
                 actor.forward(p, x, ta);
                 critic.forward(p, cx, tc);
             }
-            (Nets::Encoded { actor, critic }, TapeInner::Encoded { terrain, privileged, low, low_in, critic: tc, .. }) => {
+            (
+                Nets::Encoded { actor, critic },
+                TapeInner::Encoded {
+                    terrain,
+                    privileged,
+                    low,
+                    low_in,
+                    critic: tc,
+                    ..
+                },
+            ) => {
                 let l = &actor.layout;
-                actor.terrain.forward(p, x.subrows(l.terrain.input.offset, l.terrain.input.len), terrain);
-                actor.privileged.forward(p, x.subrows(l.privileged.input.offset, l.privileged.input.len), privileged);
+                actor.terrain.forward(
+                    p,
+                    x.subrows(l.terrain.input.offset, l.terrain.input.len),
+                    terrain,
+                );
+                actor.privileged.forward(
+                    p,
+                    x.subrows(l.privileged.input.offset, l.privileged.input.len),
+                    privileged,
+                );
                 let (le, lp, np) = (l.terrain.latent, l.privileged.latent, l.proprio.len);
                 let w = le + lp + np;
                 let (te, pe) = (terrain.output(), privileged.output());
@@ -290,12 +428,25 @@ impl ActorCritic {
         };
         let (mu, dmu) = actor.output_and_grad_mut();
         let (value, dvalue) = critic.output_and_grad_mut();
-        TileOutputs { mu, dmu, value, dvalue }
+        TileOutputs {
+            mu,
+            dmu,
+            value,
+            dvalue,
+        }
     }
 
     /// Backward of the last forward (after `dmu` and `dvalue` were written), accumulating into
     /// `grads` (laid out like `params`). The log-std gradient is the caller's.
-    pub fn backward(&self, p: &[f32], grads: &mut [f32], obs: &[f32], critic_obs: Option<&[f32]>, batch: usize, tape: &mut AcTape) {
+    pub fn backward(
+        &self,
+        p: &[f32],
+        grads: &mut [f32],
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        batch: usize,
+        tape: &mut AcTape,
+    ) {
         let x = cm(obs, self.obs_dim, batch);
         let cx = match (self.critic_obs_dim, critic_obs) {
             (Some(d), Some(c)) => cm(c, d, batch),
@@ -303,15 +454,37 @@ impl ActorCritic {
         };
         match (&self.nets, &mut tape.inner) {
             (Nets::Shared(pair), TapeInner::Shared(t)) => pair.backward(p, grads, x, t),
-            (Nets::Mlp { actor, critic }, TapeInner::Mlp { actor: ta, critic: tc }) => {
+            (
+                Nets::Mlp { actor, critic },
+                TapeInner::Mlp {
+                    actor: ta,
+                    critic: tc,
+                },
+            ) => {
                 actor.backward(p, grads, x, ta, None);
                 critic.backward(p, grads, cx, tc, None);
             }
-            (Nets::Encoded { actor, critic }, TapeInner::Encoded { terrain, privileged, low, low_in, d_low_in, critic: tc }) => {
+            (
+                Nets::Encoded { actor, critic },
+                TapeInner::Encoded {
+                    terrain,
+                    privileged,
+                    low,
+                    low_in,
+                    d_low_in,
+                    critic: tc,
+                },
+            ) => {
                 let l = &actor.layout;
                 let (le, lp, np) = (l.terrain.latent, l.privileged.latent, l.proprio.len);
                 let w = le + lp + np;
-                actor.low_level.backward(p, grads, cm(low_in, w, batch), low, Some(cm_mut(d_low_in, w, batch)));
+                actor.low_level.backward(
+                    p,
+                    grads,
+                    cm(low_in, w, batch),
+                    low,
+                    Some(cm_mut(d_low_in, w, batch)),
+                );
                 {
                     let (dte, dpe) = (terrain.output_grad_mut(), privileged.output_grad_mut());
                     for j in 0..batch {
@@ -320,8 +493,20 @@ impl ActorCritic {
                         dpe[j * lp..(j + 1) * lp].copy_from_slice(&col[le..le + lp]);
                     }
                 }
-                actor.terrain.backward(p, grads, x.subrows(l.terrain.input.offset, l.terrain.input.len), terrain, None);
-                actor.privileged.backward(p, grads, x.subrows(l.privileged.input.offset, l.privileged.input.len), privileged, None);
+                actor.terrain.backward(
+                    p,
+                    grads,
+                    x.subrows(l.terrain.input.offset, l.terrain.input.len),
+                    terrain,
+                    None,
+                );
+                actor.privileged.backward(
+                    p,
+                    grads,
+                    x.subrows(l.privileged.input.offset, l.privileged.input.len),
+                    privileged,
+                    None,
+                );
                 critic.backward(p, grads, cx, tc, None);
             }
             _ => unreachable!("actor-critic: tape built for another network"),
@@ -330,36 +515,64 @@ impl ActorCritic {
 
     /// mu and V for every env: `obs` `[envs, obs_dim]`, `critic_obs` `[envs, critic_obs_dim]`;
     /// writes `mu` `[envs, act]` and `values` `[envs]`. Parallel over tiles of envs.
-    pub fn evaluate(&self, obs: &[f32], critic_obs: Option<&[f32]>, ws: &mut ActWorkspace, mu: &mut [f32], values: &mut [f32]) {
+    pub fn evaluate(
+        &self,
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        ws: &mut ActWorkspace,
+        mu: &mut [f32],
+        values: &mut [f32],
+    ) {
         const TILE: usize = 256;
-        assert!(obs.len().is_multiple_of(self.obs_dim), "actor-critic: obs is not [envs x {}]", self.obs_dim);
+        assert!(
+            obs.len().is_multiple_of(self.obs_dim),
+            "actor-critic: obs is not [envs x {}]",
+            self.obs_dim
+        );
         let envs = obs.len() / self.obs_dim;
-        assert!(mu.len() == envs * self.act_dim && values.len() == envs, "actor-critic: output sizes");
+        assert!(
+            mu.len() == envs * self.act_dim && values.len() == envs,
+            "actor-critic: output sizes"
+        );
         if let Some(d) = self.critic_obs_dim {
-            assert_eq!(critic_obs.map(<[f32]>::len), Some(envs * d), "actor-critic: critic_obs is not [envs x {d}]");
+            assert_eq!(
+                critic_obs.map(<[f32]>::len),
+                Some(envs * d),
+                "actor-critic: critic_obs is not [envs x {d}]"
+            );
         }
         while ws.tapes.len() < rayon::current_num_threads() {
             ws.tapes.push(Mutex::new(self.tape(TILE)));
         }
         let tapes = &ws.tapes;
         let (od, ad, cd) = (self.obs_dim, self.act_dim, self.critic_obs_dim.unwrap_or(0));
-        mu.par_chunks_mut(TILE * ad).zip(values.par_chunks_mut(TILE)).enumerate().for_each(|(k, (mu_t, v_t))| {
-            let b = v_t.len();
-            let lo = k * TILE;
-            let w = rayon::current_thread_index().unwrap_or(0) % tapes.len();
-            let mut tape = tapes[w].lock().unwrap_or_else(|e| e.into_inner());
-            let o = &obs[lo * od..(lo + b) * od];
-            let c = critic_obs.map(|c| &c[lo * cd..(lo + b) * cd]);
-            self.forward(self.params.values(), o, c, b, &mut tape);
-            let out = self.outputs(&mut tape);
-            mu_t.copy_from_slice(out.mu);
-            v_t.copy_from_slice(out.value);
-        });
+        mu.par_chunks_mut(TILE * ad)
+            .zip(values.par_chunks_mut(TILE))
+            .enumerate()
+            .for_each(|(k, (mu_t, v_t))| {
+                let b = v_t.len();
+                let lo = k * TILE;
+                let w = rayon::current_thread_index().unwrap_or(0) % tapes.len();
+                let mut tape = tapes[w].lock().unwrap_or_else(|e| e.into_inner());
+                let o = &obs[lo * od..(lo + b) * od];
+                let c = critic_obs.map(|c| &c[lo * cd..(lo + b) * cd]);
+                self.forward(self.params.values(), o, c, b, &mut tape);
+                let out = self.outputs(&mut tape);
+                mu_t.copy_from_slice(out.mu);
+                v_t.copy_from_slice(out.value);
+            });
     }
 
     /// Samples actions for every env (rollout): fills `out` (actions, log-probs, values, mu,
     /// log-std), `[envs, ...]`. Sampling is sequential from `rng`, so it is deterministic.
-    pub fn act(&self, obs: &[f32], critic_obs: Option<&[f32]>, rng: &mut ChaCha8Rng, ws: &mut ActWorkspace, out: &mut PolicyOutput) {
+    pub fn act(
+        &self,
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        rng: &mut ChaCha8Rng,
+        ws: &mut ActWorkspace,
+        out: &mut PolicyOutput,
+    ) {
         let envs = obs.len() / self.obs_dim;
         let a = self.act_dim;
         out.actions.resize(envs * a, 0.0);
@@ -372,7 +585,8 @@ impl ActorCritic {
         for e in 0..envs {
             let r = e * a..(e + 1) * a;
             DiagGaussian::sample(&out.mu[r.clone()], ls, rng, &mut out.actions[r.clone()]);
-            out.log_probs[e] = DiagGaussian::log_prob(&out.mu[r.clone()], ls, &out.actions[r.clone()]);
+            out.log_probs[e] =
+                DiagGaussian::log_prob(&out.mu[r.clone()], ls, &out.actions[r.clone()]);
             out.log_std[r].copy_from_slice(ls);
         }
     }
@@ -390,11 +604,26 @@ mod tests {
     #[test]
     fn encoded_actor_critic_gradients_match_finite_differences() {
         let enc = EncodersConfig {
-            terrain: super::super::config::EncoderConfig { input: super::super::config::ObsSlice { offset: 5, len: 6 }, hidden: vec![5], latent: 3 },
-            privileged: super::super::config::EncoderConfig { input: super::super::config::ObsSlice { offset: 2, len: 3 }, hidden: vec![4], latent: 2 },
+            terrain: super::super::config::EncoderConfig {
+                input: super::super::config::ObsSlice { offset: 5, len: 6 },
+                hidden: vec![5],
+                latent: 3,
+            },
+            privileged: super::super::config::EncoderConfig {
+                input: super::super::config::ObsSlice { offset: 2, len: 3 },
+                hidden: vec![4],
+                latent: 2,
+            },
             proprio: super::super::config::ObsSlice { offset: 0, len: 2 },
         };
-        let cfg = ActorCriticConfig { actor_hidden: vec![6], critic_hidden: vec![5], actor_output_activation: Activation::Tanh, encoders: Some(enc.clone()), seed: 3, ..Default::default() };
+        let cfg = ActorCriticConfig {
+            actor_hidden: vec![6],
+            critic_hidden: vec![5],
+            actor_output_activation: Activation::Tanh,
+            encoders: Some(enc.clone()),
+            seed: 3,
+            ..Default::default()
+        };
         let (od, ad, b) = (11, 3, 4);
         let ac = ActorCritic::new(&cfg, od, None, ad);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
@@ -415,10 +644,16 @@ mod tests {
         let mut grads = ac.params.zeros_like();
         ac.backward(p, &mut grads, &obs, None, b, &mut tape);
         let ea = ac.encoded_actor().unwrap().clone();
-        let Nets::Encoded { critic, .. } = &ac.nets else { unreachable!() };
+        let Nets::Encoded { critic, .. } = &ac.nets else {
+            unreachable!()
+        };
         let critic = critic.clone();
         let o64: Vec<f64> = obs.iter().map(|&v| v as f64).collect();
-        let rows = |s: super::super::config::ObsSlice| -> Vec<f64> { (0..b).flat_map(|j| o64[j * od + s.offset..j * od + s.end()].to_vec()).collect() };
+        let rows = |s: super::super::config::ObsSlice| -> Vec<f64> {
+            (0..b)
+                .flat_map(|j| o64[j * od + s.offset..j * od + s.end()].to_vec())
+                .collect()
+        };
         let loss = |p: &[f64]| -> f64 {
             let te = reference_mlp(&ea.terrain, p, &rows(enc.terrain.input), b);
             let pe = reference_mlp(&ea.privileged, p, &rows(enc.privileged.input), b);
@@ -431,25 +666,46 @@ mod tests {
             }
             let mu = reference_mlp(&ea.low_level, p, &li, b);
             let v = reference_mlp(&critic, p, &o64, b);
-            mu.iter().zip(&u).map(|(m, &u)| m * u as f64).sum::<f64>() + v.iter().zip(&w).map(|(v, &w)| v * w as f64).sum::<f64>()
+            mu.iter().zip(&u).map(|(m, &u)| m * u as f64).sum::<f64>()
+                + v.iter().zip(&w).map(|(v, &w)| v * w as f64).sum::<f64>()
         };
         let p64: Vec<f64> = p.iter().map(|&v| v as f64).collect();
         let n = ac.head.log_std.offset(); // log-std gradient belongs to the loss, not the nets
-        assert_grads_match("encoded actor-critic", &grads[..n], &p64[..n], |q| {
-            let mut full = p64.clone();
-            full[..n].copy_from_slice(q);
-            loss(&full)
-        }, None);
+        assert_grads_match(
+            "encoded actor-critic",
+            &grads[..n],
+            &p64[..n],
+            |q| {
+                let mut full = p64.clone();
+                full[..n].copy_from_slice(q);
+                loss(&full)
+            },
+            None,
+        );
     }
 
     #[test]
     fn evaluate_matches_single_tile_forward_and_names_follow_rsl_rl() {
         let ac = ActorCritic::new(&ActorCriticConfig::default(), 7, None, 2);
         let names: Vec<&str> = ac.params.specs().iter().map(|s| s.name.as_str()).collect();
-        assert_eq!(&names[..4], &["actor.0.weight", "critic.0.weight", "actor.0.bias", "critic.0.bias"]);
-        assert!(names.contains(&"actor.6.weight") && names.contains(&"critic.6.bias") && names.contains(&"log_std"));
+        assert_eq!(
+            &names[..4],
+            &[
+                "actor.0.weight",
+                "critic.0.weight",
+                "actor.0.bias",
+                "critic.0.bias"
+            ]
+        );
+        assert!(
+            names.contains(&"actor.6.weight")
+                && names.contains(&"critic.6.bias")
+                && names.contains(&"log_std")
+        );
         let envs = 300;
-        let obs: Vec<f32> = (0..envs * 7).map(|i| ((i * 13) % 17) as f32 * 0.1 - 0.8).collect();
+        let obs: Vec<f32> = (0..envs * 7)
+            .map(|i| ((i * 13) % 17) as f32 * 0.1 - 0.8)
+            .collect();
         let mut ws = ActWorkspace::default();
         let mut mu = vec![0f32; envs * 2];
         let mut v = vec![0f32; envs];

@@ -45,7 +45,10 @@ pub fn learner_bench(preset: &str, threads: usize) -> anyhow::Result<Value> {
     if threads == 0 {
         bail!("bench learner: --threads must be at least 1");
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("bench learner: building the thread pool")?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("bench learner: building the thread pool")?;
     pool.install(|| {
         let peak = gemm_peak_gflops(threads);
         let mut v = match preset {
@@ -53,7 +56,9 @@ pub fn learner_bench(preset: &str, threads: usize) -> anyhow::Result<Value> {
             "stage2" => bench_ppo(ActorCriticConfig::stage2(), 292)?,
             "amp" => super::amp::bench::bench_discriminator()?,
             "student" => super::student::bench::bench_student()?,
-            other => bail!("bench learner: unknown preset `{other}` (stage1, stage2, amp, student)"),
+            other => {
+                bail!("bench learner: unknown preset `{other}` (stage1, stage2, amp, student)")
+            }
         };
         let obj = v.as_object_mut().expect("bench record is an object");
         obj.insert("preset".into(), json!(preset));
@@ -80,7 +85,11 @@ pub fn gemm_peak_gflops(threads: usize) -> f64 {
     let a = Mat::<f32>::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 11) as f32 * 0.01);
     let b = Mat::<f32>::from_fn(n, n, |i, j| ((i * 5 + j) % 13) as f32 * 0.01);
     let mut c = Mat::<f32>::zeros(n, n);
-    let par = if threads == 1 { Par::Seq } else { Par::rayon(threads) };
+    let par = if threads == 1 {
+        Par::Seq
+    } else {
+        Par::rayon(threads)
+    };
     let mut best = f64::MAX;
     for _ in 0..6 {
         let t = Instant::now();
@@ -97,14 +106,22 @@ pub fn synthetic_rollout(ac: &ActorCritic, envs: usize, steps: usize, seed: u64)
     let (od, ad) = (ac.obs_dim(), ac.act_dim());
     let mut s = RolloutStorage::new(steps, envs, od, None, ad);
     let n = s.len();
-    s.obs.iter_mut().for_each(|v| *v = standard_normal(&mut rng));
-    s.actions.iter_mut().for_each(|v| *v = standard_normal(&mut rng));
+    s.obs
+        .iter_mut()
+        .for_each(|v| *v = standard_normal(&mut rng));
+    s.actions
+        .iter_mut()
+        .for_each(|v| *v = standard_normal(&mut rng));
     let mut ws = ActWorkspace::default();
     ac.evaluate(&s.obs, None, &mut ws, &mut s.mu, &mut s.values);
     let ls = ac.head.log_std(ac.params.values()).to_vec();
     for i in 0..n {
         s.log_std[i * ad..(i + 1) * ad].copy_from_slice(&ls);
-        s.log_probs[i] = DiagGaussian::log_prob(&s.mu[i * ad..(i + 1) * ad], &ls, &s.actions[i * ad..(i + 1) * ad]);
+        s.log_probs[i] = DiagGaussian::log_prob(
+            &s.mu[i * ad..(i + 1) * ad],
+            &ls,
+            &s.actions[i * ad..(i + 1) * ad],
+        );
         s.advantages[i] = standard_normal(&mut rng);
         s.returns[i] = s.values[i] + standard_normal(&mut rng);
     }
@@ -132,7 +149,8 @@ fn bench_ppo(cfg: ActorCriticConfig, obs_dim: usize) -> anyhow::Result<Value> {
     }
     let sec = median(times.clone());
     let samples = storage.len();
-    let macs = (ac.macs_per_sample() + ac.backward_macs_per_sample()) as f64 * (samples * epochs) as f64;
+    let macs =
+        (ac.macs_per_sample() + ac.backward_macs_per_sample()) as f64 * (samples * epochs) as f64;
     Ok(json!({
         "samples": samples,
         "seconds_per_update": round(sec),

@@ -148,7 +148,10 @@ impl Default for EncodersConfig {
                 latent: 16,
             },
             privileged: EncoderConfig {
-                input: ObsSlice { offset: 63, len: 42 },
+                input: ObsSlice {
+                    offset: 63,
+                    len: 42,
+                },
                 hidden: vec![64, 32],
                 latent: 8,
             },
@@ -214,9 +217,27 @@ mod tests {
     fn defaults_are_rsl_rl_and_unknown_keys_are_refused() {
         let c: PpoConfig = serde_json::from_str("{}").unwrap();
         assert_eq!(c, PpoConfig::default());
-        assert_eq!((c.clip_param, c.gamma, c.lam, c.learning_rate), (0.2, 0.99, 0.95, 1e-3));
-        assert_eq!((c.num_learning_epochs, c.num_mini_batches, c.num_steps_per_env), (5, 4, 24));
-        assert_eq!((c.value_loss_coef, c.entropy_coef, c.max_grad_norm, c.desired_kl), (1.0, 0.01, 1.0, 0.01));
+        assert_eq!(
+            (c.clip_param, c.gamma, c.lam, c.learning_rate),
+            (0.2, 0.99, 0.95, 1e-3)
+        );
+        assert_eq!(
+            (
+                c.num_learning_epochs,
+                c.num_mini_batches,
+                c.num_steps_per_env
+            ),
+            (5, 4, 24)
+        );
+        assert_eq!(
+            (
+                c.value_loss_coef,
+                c.entropy_coef,
+                c.max_grad_norm,
+                c.desired_kl
+            ),
+            (1.0, 0.01, 1.0, 0.01)
+        );
         let c: PpoConfig = serde_json::from_str(r#"{"gamma": 0.98, "schedule": "fixed"}"#).unwrap();
         assert_eq!((c.gamma, c.schedule), (0.98, LrSchedule::Fixed));
         let e = serde_json::from_str::<PpoConfig>(r#"{"gama": 0.98}"#).unwrap_err();

@@ -47,12 +47,16 @@ pub fn compute_gae(x: GaeInputs<'_>, advantages: &mut [f32], returns: &mut [f32]
         ("advantages", advantages.len()),
         ("returns", returns.len()),
     ] {
-        assert_eq!(len, n, "gae: `{name}` has {len} values, expected [{} x {}]", x.steps, x.envs);
+        assert_eq!(
+            len, n,
+            "gae: `{name}` has {len} values, expected [{} x {}]",
+            x.steps, x.envs
+        );
     }
     assert_eq!(x.last_values.len(), x.envs, "gae: last_values");
     let mut next_adv = vec![0f32; x.envs];
     for t in (0..x.steps).rev() {
-        for e in 0..x.envs {
+        for (e, carry) in next_adv.iter_mut().enumerate() {
             let i = t * x.envs + e;
             let next_v = if t + 1 == x.steps {
                 x.last_values[e]
@@ -62,8 +66,8 @@ pub fn compute_gae(x: GaeInputs<'_>, advantages: &mut [f32], returns: &mut [f32]
             let not_done = 1.0 - x.dones[i];
             let r = x.rewards[i] + x.gamma * x.values[i] * x.timeouts[i];
             let delta = r + x.gamma * next_v * not_done - x.values[i];
-            let a = delta + x.gamma * x.lam * not_done * next_adv[e];
-            next_adv[e] = a;
+            let a = delta + x.gamma * x.lam * not_done * *carry;
+            *carry = a;
             advantages[i] = a;
             returns[i] = a + x.values[i];
         }
@@ -99,7 +103,17 @@ mod tests {
         let last = [2.0];
         let (mut adv, mut ret) = ([0f32; 3], [0f32; 3]);
         compute_gae(
-            GaeInputs { steps: 3, envs: 1, rewards: &rewards, values: &values, dones: &dones, timeouts: &timeouts, last_values: &last, gamma: g, lam: l },
+            GaeInputs {
+                steps: 3,
+                envs: 1,
+                rewards: &rewards,
+                values: &values,
+                dones: &dones,
+                timeouts: &timeouts,
+                last_values: &last,
+                gamma: g,
+                lam: l,
+            },
             &mut adv,
             &mut ret,
         );

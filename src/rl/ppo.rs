@@ -126,13 +126,23 @@ pub struct Ppo {
 impl Ppo {
     /// PPO for the networks of `ac`.
     pub fn new(cfg: PpoConfig, ac: &ActorCritic) -> Self {
-        assert!(cfg.tile > 0 && cfg.grad_shards > 0 && cfg.num_mini_batches > 0, "ppo: tile, grad_shards and num_mini_batches must be positive");
+        assert!(
+            cfg.tile > 0 && cfg.grad_shards > 0 && cfg.num_mini_batches > 0,
+            "ppo: tile, grad_shards and num_mini_batches must be positive"
+        );
         let n = ac.params.len();
         let proto = PpoWorker::new(ac, cfg.tile);
         Self {
             learning_rate: cfg.learning_rate,
             adam: Adam::new(&ac.params, cfg.adam.clone()),
-            shards: Shards::new(cfg.grad_shards, |_| PpoShard { grads: vec![0.0; n], sums: LossSums::default() }, move || proto.clone()),
+            shards: Shards::new(
+                cfg.grad_shards,
+                |_| PpoShard {
+                    grads: vec![0.0; n],
+                    sums: LossSums::default(),
+                },
+                move || proto.clone(),
+            ),
             grads: vec![0.0; n],
             perm: Vec::new(),
             inv_var: vec![0.0; ac.act_dim()],
@@ -157,10 +167,27 @@ impl Ppo {
 
     /// Gradient of the PPO loss over the samples `idx` of `storage` into
     /// [`Ppo::last_gradient`] (not clipped); returns the loss sums.
-    pub fn minibatch_gradient(&mut self, ac: &ActorCritic, storage: &RolloutStorage, idx: &[u32]) -> LossSums {
-        assert_eq!(storage.obs_dim(), ac.obs_dim(), "ppo: storage and network observation sizes differ");
-        assert_eq!(storage.act_dim(), ac.act_dim(), "ppo: storage and network action sizes differ");
-        assert_eq!(storage.critic_obs_dim(), ac.critic_obs_dim(), "ppo: critic observation sizes differ");
+    pub fn minibatch_gradient(
+        &mut self,
+        ac: &ActorCritic,
+        storage: &RolloutStorage,
+        idx: &[u32],
+    ) -> LossSums {
+        assert_eq!(
+            storage.obs_dim(),
+            ac.obs_dim(),
+            "ppo: storage and network observation sizes differ"
+        );
+        assert_eq!(
+            storage.act_dim(),
+            ac.act_dim(),
+            "ppo: storage and network action sizes differ"
+        );
+        assert_eq!(
+            storage.critic_obs_dim(),
+            ac.critic_obs_dim(),
+            "ppo: critic observation sizes differ"
+        );
         let p = ac.params.values();
         let log_std = ac.head.log_std(p);
         for (iv, &s) in self.inv_var.iter_mut().zip(log_std) {
@@ -198,7 +225,18 @@ impl Ppo {
                     mu_old: &w.mu_old[..a * b],
                     log_std_old: &w.log_std_old[..a * b],
                 };
-                tile_loss(coefs, log_std, inv_var, data, out.mu, out.value, out.dmu, out.dvalue, &mut shard.grads[ls_range.clone()], &mut shard.sums);
+                tile_loss(
+                    coefs,
+                    log_std,
+                    inv_var,
+                    data,
+                    out.mu,
+                    out.value,
+                    out.dmu,
+                    out.dvalue,
+                    &mut shard.grads[ls_range.clone()],
+                    &mut shard.sums,
+                );
                 ac.backward(p, &mut shard.grads, &w.obs, co, b, &mut w.tape);
                 lo = hi;
             }
@@ -216,10 +254,19 @@ impl Ppo {
     }
 
     /// One PPO update (epochs x minibatches) on a rollout whose returns are computed.
-    pub fn update(&mut self, ac: &mut ActorCritic, storage: &RolloutStorage, rng: &mut ChaCha8Rng) -> UpdateStats {
+    pub fn update(
+        &mut self,
+        ac: &mut ActorCritic,
+        storage: &RolloutStorage,
+        rng: &mut ChaCha8Rng,
+    ) -> UpdateStats {
         let n = storage.len();
         let mb = n / self.cfg.num_mini_batches;
-        assert!(mb > 0, "ppo: rollout of {n} samples for {} minibatches", self.cfg.num_mini_batches);
+        assert!(
+            mb > 0,
+            "ppo: rollout of {n} samples for {} minibatches",
+            self.cfg.num_mini_batches
+        );
         if self.perm.len() != n {
             self.perm = (0..n as u32).collect();
         }
@@ -234,13 +281,16 @@ impl Ppo {
                 if self.cfg.schedule == LrSchedule::Adaptive {
                     let target = self.cfg.desired_kl as f64;
                     if kl > 2.0 * target {
-                        self.learning_rate = (self.learning_rate / self.cfg.lr_factor).max(self.cfg.lr_min);
+                        self.learning_rate =
+                            (self.learning_rate / self.cfg.lr_factor).max(self.cfg.lr_min);
                     } else if kl < target / 2.0 && kl > 0.0 {
-                        self.learning_rate = (self.learning_rate * self.cfg.lr_factor).min(self.cfg.lr_max);
+                        self.learning_rate =
+                            (self.learning_rate * self.cfg.lr_factor).min(self.cfg.lr_max);
                     }
                 }
                 let norm = clip_grad_norm(&mut self.grads, self.cfg.max_grad_norm);
-                self.adam.step(ac.params.values_mut(), &mut self.grads, self.learning_rate);
+                self.adam
+                    .step(ac.params.values_mut(), &mut self.grads, self.learning_rate);
                 st.value_loss += sums.value / mb as f64;
                 st.surrogate_loss += sums.surrogate / mb as f64;
                 st.kl += kl;
@@ -294,32 +344,62 @@ mod tests {
     // spread so that some ratios are clipped and some are not.
     #[test]
     fn ppo_loss_gradient_matches_finite_differences() {
-        let cfg = ActorCriticConfig { actor_hidden: vec![6, 5], critic_hidden: vec![7], init_noise_std: 0.8, seed: 11, ..Default::default() };
+        let cfg = ActorCriticConfig {
+            actor_hidden: vec![6, 5],
+            critic_hidden: vec![7],
+            init_noise_std: 0.8,
+            seed: 11,
+            ..Default::default()
+        };
         let ac = ActorCritic::new(&cfg, 4, None, 2);
         let mut s = random_rollout(&ac, 3, 5, 12);
         // Old log-probs near the current ones (ratio within about exp(+-0.4)).
         let (mut mu, mut v) = (vec![0f32; 15 * 2], vec![0f32; 15]);
-        ac.evaluate(&s.obs, None, &mut crate::rl::ActWorkspace::default(), &mut mu, &mut v);
+        ac.evaluate(
+            &s.obs,
+            None,
+            &mut crate::rl::ActWorkspace::default(),
+            &mut mu,
+            &mut v,
+        );
         let mut noise = vec![0f32; 15];
         uniform(&mut ChaCha8Rng::seed_from_u64(13), &mut noise, 0.4);
         for i in 0..15 {
-            let lp = DiagGaussian::log_prob(&mu[i * 2..i * 2 + 2], ac.head.log_std(ac.params.values()), &s.actions[i * 2..i * 2 + 2]);
+            let lp = DiagGaussian::log_prob(
+                &mu[i * 2..i * 2 + 2],
+                ac.head.log_std(ac.params.values()),
+                &s.actions[i * 2..i * 2 + 2],
+            );
             s.log_probs[i] = lp + noise[i];
         }
-        let pcfg = PpoConfig { tile: 4, grad_shards: 3, ..Default::default() };
+        let pcfg = PpoConfig {
+            tile: 4,
+            grad_shards: 3,
+            ..Default::default()
+        };
         let mut ppo = Ppo::new(pcfg.clone(), &ac);
         let idx: Vec<u32> = vec![3, 0, 14, 7, 9, 1, 12, 5, 8, 2, 11];
         let sums = ppo.minibatch_gradient(&ac, &s, &idx);
-        assert!(sums.clipped > 0.0 && sums.clipped < idx.len() as f64, "test data should mix clipped and unclipped ratios: {sums:?}");
+        assert!(
+            sums.clipped > 0.0 && sums.clipped < idx.len() as f64,
+            "test data should mix clipped and unclipped ratios: {sums:?}"
+        );
         let grads = ppo.last_gradient().to_vec();
         let (actor, critic) = ac.mlps_for_tests();
         let (od, ad) = (4usize, 2usize);
         let b = idx.len();
-        let x: Vec<f64> = idx.iter().flat_map(|&i| s.obs[i as usize * od..(i as usize + 1) * od].iter().map(|&v| v as f64)).collect::<Vec<_>>();
+        let x: Vec<f64> = idx
+            .iter()
+            .flat_map(|&i| {
+                s.obs[i as usize * od..(i as usize + 1) * od]
+                    .iter()
+                    .map(|&v| v as f64)
+            })
+            .collect::<Vec<_>>();
         let ls_off = ac.head.log_std.offset();
         let loss = |p: &[f64]| -> f64 {
-            let mu = reference_mlp(&actor, p, &x, b);
-            let v = reference_mlp(&critic, p, &x, b);
+            let mu = reference_mlp(actor, p, &x, b);
+            let v = reference_mlp(critic, p, &x, b);
             let ls = &p[ls_off..ls_off + ad];
             let (eps, mut surr, mut vl) = (pcfg.clip_param as f64, 0.0, 0.0);
             for (j, &i) in idx.iter().enumerate() {
@@ -336,8 +416,12 @@ mod tests {
                 let vc = vo + (vv - vo).clamp(-eps, eps);
                 vl += ((vv - r).powi(2)).max((vc - r).powi(2));
             }
-            let ent: f64 = ls.iter().map(|l| l + 0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln()).sum();
-            surr / b as f64 + pcfg.value_loss_coef as f64 * vl / b as f64 - pcfg.entropy_coef as f64 * ent
+            let ent: f64 = ls
+                .iter()
+                .map(|l| l + 0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln())
+                .sum();
+            surr / b as f64 + pcfg.value_loss_coef as f64 * vl / b as f64
+                - pcfg.entropy_coef as f64 * ent
         };
         let p64: Vec<f64> = ac.params.values().iter().map(|&v| v as f64).collect();
         assert_grads_match("ppo loss", &grads, &p64, loss, None);
@@ -346,11 +430,29 @@ mod tests {
     #[test]
     fn update_is_bitwise_identical_across_thread_counts() {
         let run = |threads: usize| -> Vec<f32> {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| {
-                let mut ac = ActorCritic::new(&ActorCriticConfig { seed: 2, ..Default::default() }, 10, None, 3);
+                let mut ac = ActorCritic::new(
+                    &ActorCriticConfig {
+                        seed: 2,
+                        ..Default::default()
+                    },
+                    10,
+                    None,
+                    3,
+                );
                 let s = random_rollout(&ac, 8, 64, 3);
-                let mut ppo = Ppo::new(PpoConfig { tile: 16, grad_shards: 5, ..Default::default() }, &ac);
+                let mut ppo = Ppo::new(
+                    PpoConfig {
+                        tile: 16,
+                        grad_shards: 5,
+                        ..Default::default()
+                    },
+                    &ac,
+                );
                 let mut rng = ChaCha8Rng::seed_from_u64(4);
                 let st = ppo.update(&mut ac, &s, &mut rng);
                 assert_eq!(st.steps, 20);
@@ -358,6 +460,10 @@ mod tests {
             })
         };
         let one = run(1);
-        assert!(one.iter().zip(run(3)).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(
+            one.iter()
+                .zip(run(3))
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
     }
 }

@@ -93,18 +93,31 @@ pub fn tile_loss(
     let a = log_std.len();
     let b = value.len();
     assert!(
-        mu.len() == a * b && dmu.len() == a * b && d.actions.len() == a * b && d.mu_old.len() == a * b && d.log_std_old.len() == a * b,
+        mu.len() == a * b
+            && dmu.len() == a * b
+            && d.actions.len() == a * b
+            && d.mu_old.len() == a * b
+            && d.log_std_old.len() == a * b,
         "ppo loss: [act x b] buffers for act {a}, b {b}"
     );
     assert!(
-        dvalue.len() == b && d.log_prob_old.len() == b && d.advantages.len() == b && d.values_old.len() == b && d.returns.len() == b,
+        dvalue.len() == b
+            && d.log_prob_old.len() == b
+            && d.advantages.len() == b
+            && d.values_old.len() == b
+            && d.returns.len() == b,
         "ppo loss: [b] buffers for b {b}"
     );
     let sum_ls: f32 = log_std.iter().sum();
     let lp_const = -sum_ls - a as f32 * HALF_LN_2PI;
     for j in 0..b {
         let cols = j * a..(j + 1) * a;
-        let (m, x, mo, lso) = (&mu[cols.clone()], &d.actions[cols.clone()], &d.mu_old[cols.clone()], &d.log_std_old[cols.clone()]);
+        let (m, x, mo, lso) = (
+            &mu[cols.clone()],
+            &d.actions[cols.clone()],
+            &d.mu_old[cols.clone()],
+            &d.log_std_old[cols.clone()],
+        );
         // Surrogate.
         let mut q = 0.0;
         let mut kl = 0.0;
@@ -112,7 +125,8 @@ pub fn tile_loss(
             let e = x[k] - m[k];
             q += e * e * inv_var[k];
             let dm = mo[k] - m[k];
-            kl += log_std[k] - lso[k] + (fastmath::exp(2.0 * lso[k]) + dm * dm) * 0.5 * inv_var[k] - 0.5;
+            kl += log_std[k] - lso[k] + (fastmath::exp(2.0 * lso[k]) + dm * dm) * 0.5 * inv_var[k]
+                - 0.5;
         }
         let log_prob = -0.5 * q + lp_const;
         let ratio = fastmath::exp(log_prob - d.log_prob_old[j]);
@@ -133,7 +147,11 @@ pub fn tile_loss(
         let (lv, dv) = if c.clipped_value {
             let vc = vo + (v - vo).clamp(-c.clip, c.clip);
             let l2 = (vc - r) * (vc - r);
-            if l1 >= l2 { (l1, 2.0 * (v - r)) } else { (l2, 0.0) }
+            if l1 >= l2 {
+                (l1, 2.0 * (v - r))
+            } else {
+                (l2, 0.0)
+            }
         } else {
             (l1, 2.0 * (v - r))
         };

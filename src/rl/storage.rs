@@ -20,7 +20,9 @@ pub enum StorageError {
         steps: usize,
     },
     /// A slice passed for `field` has the wrong length.
-    #[error("rollout storage: `{field}` has {got} values, expected {expected} ([envs x dim] = [{envs} x {dim}])")]
+    #[error(
+        "rollout storage: `{field}` has {got} values, expected {expected} ([envs x dim] = [{envs} x {dim}])"
+    )]
     Shape {
         /// Which input.
         field: &'static str,
@@ -105,7 +107,13 @@ pub struct RolloutStorage {
 
 impl RolloutStorage {
     /// Buffers for `steps` x `envs`. `critic_obs_dim = None`: the critic reads `obs`.
-    pub fn new(steps: usize, envs: usize, obs_dim: usize, critic_obs_dim: Option<usize>, act_dim: usize) -> Self {
+    pub fn new(
+        steps: usize,
+        envs: usize,
+        obs_dim: usize,
+        critic_obs_dim: Option<usize>,
+        act_dim: usize,
+    ) -> Self {
         let n = steps * envs;
         Self {
             steps,
@@ -179,7 +187,13 @@ impl RolloutStorage {
             if got == e * dim {
                 Ok(())
             } else {
-                Err(StorageError::Shape { field, expected: e * dim, got, envs: e, dim })
+                Err(StorageError::Shape {
+                    field,
+                    expected: e * dim,
+                    got,
+                    envs: e,
+                    dim,
+                })
             }
         };
         check("obs", s.obs.len(), self.obs_dim)?;
@@ -223,12 +237,27 @@ impl RolloutStorage {
 
     /// GAE over the full rollout (`last_values` = V(s_T) `[envs]`), then optional advantage
     /// normalization over the whole rollout.
-    pub fn compute_returns(&mut self, last_values: &[f32], gamma: f32, lam: f32, normalize: bool) -> Result<(), StorageError> {
+    pub fn compute_returns(
+        &mut self,
+        last_values: &[f32],
+        gamma: f32,
+        lam: f32,
+        normalize: bool,
+    ) -> Result<(), StorageError> {
         if self.filled != self.steps {
-            return Err(StorageError::NotFull { filled: self.filled, steps: self.steps });
+            return Err(StorageError::NotFull {
+                filled: self.filled,
+                steps: self.steps,
+            });
         }
         if last_values.len() != self.envs {
-            return Err(StorageError::Shape { field: "last_values", expected: self.envs, got: last_values.len(), envs: self.envs, dim: 1 });
+            return Err(StorageError::Shape {
+                field: "last_values",
+                expected: self.envs,
+                got: last_values.len(),
+                envs: self.envs,
+                dim: 1,
+            });
         }
         compute_gae(
             GaeInputs {
@@ -283,9 +312,21 @@ mod tests {
             dones: &[false, true],
             timeouts: &[false, false],
         };
-        assert_eq!(s.compute_returns(&[0.0, 0.0], 0.99, 0.95, false), Err(StorageError::NotFull { filled: 0, steps: 1 }));
-        let bad = StepRecord { obs: &z[..5], ..rec };
-        assert!(matches!(s.add_step(bad), Err(StorageError::Shape { field: "obs", .. })));
+        assert_eq!(
+            s.compute_returns(&[0.0, 0.0], 0.99, 0.95, false),
+            Err(StorageError::NotFull {
+                filled: 0,
+                steps: 1
+            })
+        );
+        let bad = StepRecord {
+            obs: &z[..5],
+            ..rec
+        };
+        assert!(matches!(
+            s.add_step(bad),
+            Err(StorageError::Shape { field: "obs", .. })
+        ));
         s.add_step(rec).unwrap();
         assert_eq!(s.dones, vec![0.0, 1.0]);
         assert_eq!(s.add_step(rec), Err(StorageError::Full { steps: 1 }));

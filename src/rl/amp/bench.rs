@@ -21,14 +21,27 @@ pub fn bench_discriminator() -> anyhow::Result<Value> {
     let s: Vec<f32> = (0..n * d).map(|_| standard_normal(&mut rng)).collect();
     let s1: Vec<f32> = (0..n * d).map(|_| standard_normal(&mut rng)).collect();
     replay.insert(&s, &s1);
-    let traj: Vec<Vec<f32>> = (0..8).map(|_| (0..480 * d).map(|_| 0.5 * standard_normal(&mut rng) + 0.3).collect()).collect();
+    let traj: Vec<Vec<f32>> = (0..8)
+        .map(|_| {
+            (0..480 * d)
+                .map(|_| 0.5 * standard_normal(&mut rng) + 0.3)
+                .collect()
+        })
+        .collect();
     let expert = ExpertDataset::new(d, &traj)?;
     let mut amp = Amp::new(cfg);
     let (epochs, minibatches) = (5, 4);
     let batch = n / minibatches;
     amp.update(&replay, &expert, 1, batch, 1e-3, &mut rng);
     let t = Instant::now();
-    let st = amp.update(&replay, &expert, epochs * minibatches, batch, 1e-3, &mut rng);
+    let st = amp.update(
+        &replay,
+        &expert,
+        epochs * minibatches,
+        batch,
+        1e-3,
+        &mut rng,
+    );
     let sec = t.elapsed().as_secs_f64();
     // GEMM work per sample: policy = forward + weight/input backward; expert = forward,
     // input gradient, second-order pass and the stacked weight gradient (2b columns).

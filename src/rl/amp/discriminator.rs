@@ -119,7 +119,11 @@ impl Discriminator {
         let mut params = ParamStore::new();
         let mut dims = vec![2 * cfg.state_dim];
         dims.extend_from_slice(&cfg.hidden);
-        let trunk: Vec<Linear> = dims.windows(2).enumerate().map(|(k, d)| Linear::new(&mut params, &format!("trunk.{}", 2 * k), d[0], d[1])).collect();
+        let trunk: Vec<Linear> = dims
+            .windows(2)
+            .enumerate()
+            .map(|(k, d)| Linear::new(&mut params, &format!("trunk.{}", 2 * k), d[0], d[1]))
+            .collect();
         let head = Linear::new(&mut params, "amp_linear", *dims.last().unwrap(), 1);
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
         for l in trunk.iter().chain([&head]) {
@@ -127,7 +131,12 @@ impl Discriminator {
         }
         params.set_weight_decay("trunk.", cfg.trunk_weight_decay);
         params.set_weight_decay("amp_linear.", cfg.head_weight_decay);
-        Self { params, trunk, head, act: cfg.activation }
+        Self {
+            params,
+            trunk,
+            head,
+            act: cfg.activation,
+        }
     }
 
     /// Input features (2 x state_dim).
@@ -152,19 +161,28 @@ impl Discriminator {
 
     /// Forward multiply-adds per sample.
     pub fn macs_per_sample(&self) -> usize {
-        self.trunk.iter().chain([&self.head]).map(|l| l.in_dim * l.out_dim).sum()
+        self.trunk
+            .iter()
+            .chain([&self.head])
+            .map(|l| l.in_dim * l.out_dim)
+            .sum()
     }
 
     /// Buffers for tiles of up to `tile` samples.
     pub fn tape(&self, tile: usize) -> DiscTape {
-        let widths: Vec<usize> = std::iter::once(self.input_dim()).chain(self.trunk.iter().map(|l| l.out_dim)).collect();
+        let widths: Vec<usize> = std::iter::once(self.input_dim())
+            .chain(self.trunk.iter().map(|l| l.out_dim))
+            .collect();
         let wmax = *widths.iter().max().unwrap();
         let nl = self.trunk.len();
         DiscTape {
             tile,
             batch: 0,
             right: widths.iter().map(|&w| vec![0.0; 2 * w * tile]).collect(),
-            left: widths[1..].iter().map(|&w| vec![0.0; 2 * w * tile]).collect(),
+            left: widths[1..]
+                .iter()
+                .map(|&w| vec![0.0; 2 * w * tile])
+                .collect(),
             v: widths[1..nl].iter().map(|&w| vec![0.0; w * tile]).collect(),
             ubar: vec![0.0; wmax * tile],
             ubar_next: vec![0.0; wmax * tile],
@@ -177,7 +195,11 @@ impl Discriminator {
 
     /// Where the caller writes a tile's (normalized) inputs, `[input_dim x batch]`.
     pub fn input_mut<'a>(&self, tape: &'a mut DiscTape, batch: usize) -> &'a mut [f32] {
-        assert!(batch <= tape.tile, "discriminator: tile of {batch} > tape's {}", tape.tile);
+        assert!(
+            batch <= tape.tile,
+            "discriminator: tile of {batch} > tape's {}",
+            tape.tile
+        );
         tape.batch = batch;
         let n0 = self.input_dim();
         &mut tape.right[0][n0 * batch..2 * n0 * batch]
@@ -199,7 +221,12 @@ impl Discriminator {
         }
         let nl = self.trunk.len();
         let h = &tape.right[nl][self.head.in_dim * b..];
-        self.head.forward(p, cm(h, self.head.in_dim, b), &mut tape.scores, Activation::Identity);
+        self.head.forward(
+            p,
+            cm(h, self.head.in_dim, b),
+            &mut tape.scores,
+            Activation::Identity,
+        );
     }
 
     /// Ordinary backward from `dscores` through head and trunk, starting from the
@@ -247,14 +274,23 @@ impl Discriminator {
                 }
             }
             if l > 0 {
-                gemm(cm_mut(&mut tape.tmp, n_in, b), false, layer.w(p).transpose(), cm(&tape.left[l][n_out * b..], n_out, b));
+                gemm(
+                    cm_mut(&mut tape.tmp, n_in, b),
+                    false,
+                    layer.w(p).transpose(),
+                    cm(&tape.left[l][n_out * b..], n_out, b),
+                );
                 let h = &tape.right[l][n_in * b..2 * n_in * b];
                 let (lo, _) = tape.left.split_at_mut(l);
                 let zb = &mut lo[l - 1][n_in * b..2 * n_in * b];
                 if seeded {
-                    zip3(zb, h, &tape.tmp[..n_in * b], |o, h, t| o + act.derivative(h) * t);
+                    zip3(zb, h, &tape.tmp[..n_in * b], |o, h, t| {
+                        o + act.derivative(h) * t
+                    });
                 } else {
-                    zip3(zb, h, &tape.tmp[..n_in * b], |_, h, t| act.derivative(h) * t);
+                    zip3(zb, h, &tape.tmp[..n_in * b], |_, h, t| {
+                        act.derivative(h) * t
+                    });
                 }
             }
         }
@@ -262,16 +298,33 @@ impl Discriminator {
             let (n_out, n_in) = (layer.out_dim, layer.in_dim);
             let dw = rm_mut(layer.weight.of_mut(g), n_out, n_in);
             if seeded {
-                gemm(dw, true, cm(&tape.left[l], n_out, 2 * b), cm(&tape.right[l], n_in, 2 * b).transpose());
+                gemm(
+                    dw,
+                    true,
+                    cm(&tape.left[l], n_out, 2 * b),
+                    cm(&tape.right[l], n_in, 2 * b).transpose(),
+                );
             } else {
-                gemm(dw, true, cm(&tape.left[l][n_out * b..], n_out, b), cm(&tape.right[l][n_in * b..], n_in, b).transpose());
+                gemm(
+                    dw,
+                    true,
+                    cm(&tape.left[l][n_out * b..], n_out, b),
+                    cm(&tape.right[l][n_in * b..], n_in, b).transpose(),
+                );
             }
         }
     }
 
     /// Gradient of the policy-sample LSGAN term `lsgan_scale * sum (D + 1)^2` for the tile in
     /// `input_mut` (forward included), accumulated into `g`.
-    pub fn policy_tile_grad(&self, p: &[f32], g: &mut [f32], tape: &mut DiscTape, lsgan_scale: f32, sums: &mut DiscSums) {
+    pub fn policy_tile_grad(
+        &self,
+        p: &[f32],
+        g: &mut [f32],
+        tape: &mut DiscTape,
+        lsgan_scale: f32,
+        sums: &mut DiscSums,
+    ) {
         self.forward(p, tape);
         let b = tape.batch;
         for j in 0..b {
@@ -286,7 +339,15 @@ impl Discriminator {
     /// Gradient of `lsgan_scale * sum (D - 1)^2 + gp_scale / 2 * sum ||grad_x D||^2` for the
     /// expert tile in `input_mut` (forward included), accumulated into `g`; the penalty part
     /// through the exact second-order pass of the module documentation.
-    pub fn expert_tile_grad(&self, p: &[f32], g: &mut [f32], tape: &mut DiscTape, lsgan_scale: f32, gp_scale: f32, sums: &mut DiscSums) {
+    pub fn expert_tile_grad(
+        &self,
+        p: &[f32],
+        g: &mut [f32],
+        tape: &mut DiscTape,
+        lsgan_scale: f32,
+        gp_scale: f32,
+        sums: &mut DiscSums,
+    ) {
         self.forward(p, tape);
         let b = tape.batch;
         let nl = self.trunk.len();
@@ -304,26 +365,54 @@ impl Discriminator {
             let h = &tape.right[nl][top * b..2 * top * b];
             let u = &mut tape.left[nl - 1][..top * b];
             for j in 0..b {
-                zip3(&mut u[j * top..(j + 1) * top], &h[j * top..(j + 1) * top], w, |_, h, w| act.derivative(h) * w);
+                zip3(
+                    &mut u[j * top..(j + 1) * top],
+                    &h[j * top..(j + 1) * top],
+                    w,
+                    |_, h, w| act.derivative(h) * w,
+                );
             }
         }
         for l in (1..nl).rev() {
             let layer = &self.trunk[l];
             let (n_out, n_in) = (layer.out_dim, layer.in_dim);
-            gemm(cm_mut(&mut tape.v[l - 1], n_in, b), false, layer.w(p).transpose(), cm(&tape.left[l][..n_out * b], n_out, b));
+            gemm(
+                cm_mut(&mut tape.v[l - 1], n_in, b),
+                false,
+                layer.w(p).transpose(),
+                cm(&tape.left[l][..n_out * b], n_out, b),
+            );
             let h = &tape.right[l][n_in * b..2 * n_in * b];
-            zip3(&mut tape.left[l - 1][..n_in * b], h, &tape.v[l - 1][..n_in * b], |_, h, v| act.derivative(h) * v);
+            zip3(
+                &mut tape.left[l - 1][..n_in * b],
+                h,
+                &tape.v[l - 1][..n_in * b],
+                |_, h, v| act.derivative(h) * v,
+            );
         }
         let l0 = &self.trunk[0];
         let n0 = l0.in_dim;
-        gemm(cm_mut(&mut tape.g, n0, b), false, l0.w(p).transpose(), cm(&tape.left[0][..l0.out_dim * b], l0.out_dim, b));
-        let gsq: f64 = tape.g[..n0 * b].iter().map(|&x| (x as f64) * (x as f64)).sum();
+        gemm(
+            cm_mut(&mut tape.g, n0, b),
+            false,
+            l0.w(p).transpose(),
+            cm(&tape.left[0][..l0.out_dim * b], l0.out_dim, b),
+        );
+        let gsq: f64 = tape.g[..n0 * b]
+            .iter()
+            .map(|&x| (x as f64) * (x as f64))
+            .sum();
         sums.grad_sq += gsq;
         // Second-order pass.
         for (dst, &src) in tape.right[0][..n0 * b].iter_mut().zip(&tape.g[..n0 * b]) {
             *dst = gp_scale * src;
         }
-        gemm(cm_mut(&mut tape.ubar, l0.out_dim, b), false, l0.w(p), cm(&tape.right[0][..n0 * b], n0, b));
+        gemm(
+            cm_mut(&mut tape.ubar, l0.out_dim, b),
+            false,
+            l0.w(p),
+            cm(&tape.right[0][..n0 * b], n0, b),
+        );
         for l in 0..nl {
             let n = self.trunk[l].out_dim;
             let (vbar, h) = tape.right[l + 1].split_at_mut(n * b);
@@ -338,20 +427,34 @@ impl Discriminator {
                     *z = act.second_derivative(hv) * vv * uv;
                 }
                 let next = &self.trunk[l + 1];
-                gemm(cm_mut(&mut tape.ubar_next, next.out_dim, b), false, next.w(p), cm(&tape.right[l + 1][..n * b], n, b));
+                gemm(
+                    cm_mut(&mut tape.ubar_next, next.out_dim, b),
+                    false,
+                    next.w(p),
+                    cm(&tape.right[l + 1][..n * b], n, b),
+                );
                 std::mem::swap(&mut tape.ubar, &mut tape.ubar_next);
             } else {
                 let ub = &tape.ubar[..n * b];
                 let gw = self.head.weight.of_mut(g);
                 for j in 0..b {
-                    for ((gk, &hv), &uv) in gw.iter_mut().zip(&h[j * n..(j + 1) * n]).zip(&ub[j * n..(j + 1) * n]) {
+                    for ((gk, &hv), &uv) in gw
+                        .iter_mut()
+                        .zip(&h[j * n..(j + 1) * n])
+                        .zip(&ub[j * n..(j + 1) * n])
+                    {
                         *gk += act.derivative(hv) * uv;
                     }
                 }
                 let zb = &mut tape.left[l][n * b..2 * n * b];
                 for j in 0..b {
                     let r = j * n..(j + 1) * n;
-                    for (((z, &hv), &uv), &wk) in zb[r.clone()].iter_mut().zip(&h[r.clone()]).zip(&ub[r]).zip(w) {
+                    for (((z, &hv), &uv), &wk) in zb[r.clone()]
+                        .iter_mut()
+                        .zip(&h[r.clone()])
+                        .zip(&ub[r])
+                        .zip(w)
+                    {
                         *z = act.second_derivative(hv) * wk * uv;
                     }
                 }
@@ -388,24 +491,44 @@ mod tests {
             let prev = hs.last().unwrap();
             let (w, b) = (&p[l.weight.range()], &p[l.bias.range()]);
             let h: Vec<f64> = (0..l.out_dim)
-                .map(|r| reference_activation(act, b[r] + (0..l.in_dim).map(|k| w[r * l.in_dim + k] * prev[k]).sum::<f64>()))
+                .map(|r| {
+                    reference_activation(
+                        act,
+                        b[r] + (0..l.in_dim)
+                            .map(|k| w[r * l.in_dim + k] * prev[k])
+                            .sum::<f64>(),
+                    )
+                })
                 .collect();
             hs.push(h);
         }
         let hw = &p[d.head().weight.range()];
         let top = hs.last().unwrap();
-        let score = p[d.head().bias.range()][0] + top.iter().zip(hw).map(|(h, w)| h * w).sum::<f64>();
+        let score =
+            p[d.head().bias.range()][0] + top.iter().zip(hw).map(|(h, w)| h * w).sum::<f64>();
         // d f / dz from the output, in f64: ELU: y > 0 ? 1 : y + 1; tanh: 1 - y^2.
         let df = |y: f64| match act {
-            Activation::Elu => if y > 0.0 { 1.0 } else { y + 1.0 },
+            Activation::Elu => {
+                if y > 0.0 {
+                    1.0
+                } else {
+                    y + 1.0
+                }
+            }
             Activation::Tanh => 1.0 - y * y,
             _ => unimplemented!(),
         };
         let mut u: Vec<f64> = top.iter().zip(hw).map(|(&h, &w)| df(h) * w).collect();
         for (li, l) in d.trunk().iter().enumerate().rev() {
             let w = &p[l.weight.range()];
-            let v: Vec<f64> = (0..l.in_dim).map(|k| (0..l.out_dim).map(|r| w[r * l.in_dim + k] * u[r]).sum()).collect();
-            u = if li == 0 { v } else { v.iter().zip(&hs[li]).map(|(&v, &h)| df(h) * v).collect() };
+            let v: Vec<f64> = (0..l.in_dim)
+                .map(|k| (0..l.out_dim).map(|r| w[r * l.in_dim + k] * u[r]).sum())
+                .collect();
+            u = if li == 0 {
+                v
+            } else {
+                v.iter().zip(&hs[li]).map(|(&v, &h)| df(h) * v).collect()
+            };
         }
         (score, u)
     }
@@ -416,8 +539,17 @@ mod tests {
     // every weight. Two and three hidden layers, ELU and tanh.
     #[test]
     fn lsgan_and_gradient_penalty_match_finite_differences() {
-        for (hidden, act) in [(vec![6, 5], Activation::Elu), (vec![5, 4, 3], Activation::Tanh)] {
-            let cfg = AmpConfig { state_dim: 2, hidden, activation: act, seed: 5, ..Default::default() };
+        for (hidden, act) in [
+            (vec![6, 5], Activation::Elu),
+            (vec![5, 4, 3], Activation::Tanh),
+        ] {
+            let cfg = AmpConfig {
+                state_dim: 2,
+                hidden,
+                activation: act,
+                seed: 5,
+                ..Default::default()
+            };
             let disc = Discriminator::new(&cfg);
             let n0 = disc.input_dim();
             let (be, bp) = (4, 3);
@@ -453,7 +585,8 @@ mod tests {
                 let mut l = 0.0;
                 for j in 0..be {
                     let (d, gx) = reference(&disc, q, &xe64[j * n0..(j + 1) * n0]);
-                    l += c as f64 * (d - 1.0).powi(2) + gp as f64 / 2.0 * gx.iter().map(|v| v * v).sum::<f64>();
+                    l += c as f64 * (d - 1.0).powi(2)
+                        + gp as f64 / 2.0 * gx.iter().map(|v| v * v).sum::<f64>();
                 }
                 for j in 0..bp {
                     let (d, _) = reference(&disc, q, &xp64[j * n0..(j + 1) * n0]);
@@ -461,8 +594,22 @@ mod tests {
                 }
                 l
             };
-            assert_grads_match("discriminator lsgan + gradient penalty", &g, &p64, loss, None);
-            let gsq: f64 = (0..be).map(|j| reference(&disc, &p64, &xe64[j * n0..(j + 1) * n0]).1.iter().map(|v| v * v).sum::<f64>()).sum();
+            assert_grads_match(
+                "discriminator lsgan + gradient penalty",
+                &g,
+                &p64,
+                loss,
+                None,
+            );
+            let gsq: f64 = (0..be)
+                .map(|j| {
+                    reference(&disc, &p64, &xe64[j * n0..(j + 1) * n0])
+                        .1
+                        .iter()
+                        .map(|v| v * v)
+                        .sum::<f64>()
+                })
+                .sum();
             assert!((sums.grad_sq - gsq).abs() < 1e-4 * (1.0 + gsq));
         }
     }

@@ -40,7 +40,11 @@ impl ExpertDataset {
         let mut starts = Vec::new();
         for (index, t) in trajectories.iter().enumerate() {
             if !t.len().is_multiple_of(state_dim) {
-                return Err(ExpertError::Shape { index, values: t.len(), state_dim });
+                return Err(ExpertError::Shape {
+                    index,
+                    values: t.len(),
+                    state_dim,
+                });
             }
             let base = frames.len() / state_dim;
             let n = t.len() / state_dim;
@@ -50,7 +54,11 @@ impl ExpertDataset {
         if starts.is_empty() {
             return Err(ExpertError::Empty);
         }
-        Ok(Self { state_dim, frames, starts })
+        Ok(Self {
+            state_dim,
+            frames,
+            starts,
+        })
     }
 
     /// State size.
@@ -79,7 +87,10 @@ impl ExpertDataset {
     pub fn get(&self, i: usize) -> (&[f32], &[f32]) {
         let d = self.state_dim;
         let f = self.starts[i] as usize;
-        (&self.frames[f * d..(f + 1) * d], &self.frames[(f + 1) * d..(f + 2) * d])
+        (
+            &self.frames[f * d..(f + 1) * d],
+            &self.frames[(f + 1) * d..(f + 2) * d],
+        )
     }
 
     /// All frames `[frames, state_dim]` (for initializing the normalizer).
@@ -94,10 +105,28 @@ mod tests {
 
     #[test]
     fn transitions_stay_inside_trajectories() {
-        let d = ExpertDataset::new(2, &[vec![0.0, 0.0, 1.0, 1.0, 2.0, 2.0], vec![5.0, 5.0], vec![7.0, 7.0, 8.0, 8.0]]).unwrap();
+        let d = ExpertDataset::new(
+            2,
+            &[
+                vec![0.0, 0.0, 1.0, 1.0, 2.0, 2.0],
+                vec![5.0, 5.0],
+                vec![7.0, 7.0, 8.0, 8.0],
+            ],
+        )
+        .unwrap();
         assert_eq!(d.len(), 3);
         assert_eq!(d.get(2), (&[7.0f32, 7.0][..], &[8.0f32, 8.0][..]));
-        assert_eq!(ExpertDataset::new(2, &[vec![1.0]]).unwrap_err(), ExpertError::Shape { index: 0, values: 1, state_dim: 2 });
-        assert_eq!(ExpertDataset::new(2, &[vec![1.0, 2.0]]).unwrap_err(), ExpertError::Empty);
+        assert_eq!(
+            ExpertDataset::new(2, &[vec![1.0]]).unwrap_err(),
+            ExpertError::Shape {
+                index: 0,
+                values: 1,
+                state_dim: 2
+            }
+        );
+        assert_eq!(
+            ExpertDataset::new(2, &[vec![1.0, 2.0]]).unwrap_err(),
+            ExpertError::Empty
+        );
     }
 }

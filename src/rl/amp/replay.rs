@@ -76,7 +76,10 @@ impl ReplayBuffer {
     /// Transition `i` as (s_t, s_t+1).
     pub fn get(&self, i: usize) -> (&[f32], &[f32]) {
         let d = self.state_dim;
-        (&self.states[i * d..(i + 1) * d], &self.next_states[i * d..(i + 1) * d])
+        (
+            &self.states[i * d..(i + 1) * d],
+            &self.next_states[i * d..(i + 1) * d],
+        )
     }
 }
 

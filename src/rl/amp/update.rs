@@ -63,7 +63,8 @@ impl NormF32 {
         self.mean.clear();
         self.mean.extend(n.mean.iter().map(|&m| m as f32));
         self.inv.clear();
-        self.inv.extend(n.var.iter().map(|&v| (1.0 / (v + n.eps).sqrt()) as f32));
+        self.inv
+            .extend(n.var.iter().map(|&v| (1.0 / (v + n.eps).sqrt()) as f32));
         self.clip = n.clip;
     }
 
@@ -103,7 +104,14 @@ impl Amp {
         let proto = disc.tape(cfg.tile);
         Self {
             adam: Adam::new(&disc.params, cfg.adam.clone()),
-            shards: Shards::new(cfg.grad_shards, |_| AmpShard { grads: vec![0.0; n], sums: DiscSums::default() }, move || proto.clone()),
+            shards: Shards::new(
+                cfg.grad_shards,
+                |_| AmpShard {
+                    grads: vec![0.0; n],
+                    sums: DiscSums::default(),
+                },
+                move || proto.clone(),
+            ),
             grads: vec![0.0; n],
             normalizer: Normalizer::new(cfg.state_dim, cfg.normalizer_eps, cfg.normalizer_clip),
             norm: NormF32::default(),
@@ -128,9 +136,20 @@ impl Amp {
 
     /// Gradient of the minibatch (`policy_idx` into `replay`, `expert_idx` into `expert`) into
     /// [`Amp::last_gradient`]; returns loss sums.
-    pub fn minibatch_gradient(&mut self, replay: &ReplayBuffer, expert: &ExpertDataset, policy_idx: &[u32], expert_idx: &[u32]) -> DiscSums {
+    pub fn minibatch_gradient(
+        &mut self,
+        replay: &ReplayBuffer,
+        expert: &ExpertDataset,
+        policy_idx: &[u32],
+        expert_idx: &[u32],
+    ) -> DiscSums {
         let d = self.cfg.state_dim;
-        assert!(replay.state_dim() == d && expert.state_dim() == d, "amp: state sizes differ (config {d}, replay {}, expert {})", replay.state_dim(), expert.state_dim());
+        assert!(
+            replay.state_dim() == d && expert.state_dim() == d,
+            "amp: state sizes differ (config {d}, replay {}, expert {})",
+            replay.state_dim(),
+            expert.state_dim()
+        );
         self.norm.load(&self.normalizer);
         let p = self.disc.params.values();
         let disc = &self.disc;
@@ -150,7 +169,11 @@ impl Amp {
                     let hi = (lo + tile).min(r.end);
                     let x = disc.input_mut(tape, hi - lo);
                     for (j, &k) in idx[lo..hi].iter().enumerate() {
-                        let (s, s1) = if expert_side { expert.get(k as usize) } else { replay.get(k as usize) };
+                        let (s, s1) = if expert_side {
+                            expert.get(k as usize)
+                        } else {
+                            replay.get(k as usize)
+                        };
                         norm.pair(s, s1, &mut x[j * n0..(j + 1) * n0]);
                     }
                     if expert_side {
@@ -172,7 +195,15 @@ impl Amp {
 
     /// `steps` minibatch steps of `batch` policy and `batch` expert transitions each, at
     /// learning rate `lr` (AMP_for_hardware shares PPO's current rate).
-    pub fn update(&mut self, replay: &ReplayBuffer, expert: &ExpertDataset, steps: usize, batch: usize, lr: f32, rng: &mut ChaCha8Rng) -> AmpStats {
+    pub fn update(
+        &mut self,
+        replay: &ReplayBuffer,
+        expert: &ExpertDataset,
+        steps: usize,
+        batch: usize,
+        lr: f32,
+        rng: &mut ChaCha8Rng,
+    ) -> AmpStats {
         let d = self.cfg.state_dim;
         self.policy_idx.resize(batch, 0);
         self.expert_idx.resize(batch, 0);
@@ -180,9 +211,13 @@ impl Amp {
         for _ in 0..steps {
             replay.sample_indices(rng, &mut self.policy_idx);
             expert.sample_indices(rng, &mut self.expert_idx);
-            let (pi, ei) = (std::mem::take(&mut self.policy_idx), std::mem::take(&mut self.expert_idx));
+            let (pi, ei) = (
+                std::mem::take(&mut self.policy_idx),
+                std::mem::take(&mut self.expert_idx),
+            );
             let sums = self.minibatch_gradient(replay, expert, &pi, &ei);
-            self.adam.step(self.disc.params.values_mut(), &mut self.grads, lr);
+            self.adam
+                .step(self.disc.params.values_mut(), &mut self.grads, lr);
             // Normalizer update with the raw states of this minibatch (s_t of each transition).
             self.scratch.clear();
             for &k in &pi {
@@ -219,7 +254,10 @@ impl Amp {
     pub fn scores(&mut self, states: &[f32], next_states: &[f32], scores: &mut [f32]) {
         let d = self.cfg.state_dim;
         let n = scores.len();
-        assert!(states.len() == n * d && next_states.len() == n * d, "amp scores: inputs are not [{n} x {d}]");
+        assert!(
+            states.len() == n * d && next_states.len() == n * d,
+            "amp scores: inputs are not [{n} x {d}]"
+        );
         self.norm.load(&self.normalizer);
         let tile = self.cfg.tile;
         while self.score_tapes.len() < rayon::current_num_threads() {
@@ -228,17 +266,24 @@ impl Amp {
         let (disc, norm, tapes) = (&self.disc, &self.norm, &self.score_tapes);
         let p = disc.params.values();
         let n0 = disc.input_dim();
-        scores.par_chunks_mut(tile).enumerate().for_each(|(t, out)| {
-            let w = rayon::current_thread_index().unwrap_or(0) % tapes.len();
-            let mut tape = tapes[w].lock().unwrap_or_else(|e| e.into_inner());
-            let x = disc.input_mut(&mut tape, out.len());
-            for j in 0..out.len() {
-                let i = t * tile + j;
-                norm.pair(&states[i * d..(i + 1) * d], &next_states[i * d..(i + 1) * d], &mut x[j * n0..(j + 1) * n0]);
-            }
-            disc.forward(p, &mut tape);
-            out.copy_from_slice(disc.scores(&tape));
-        });
+        scores
+            .par_chunks_mut(tile)
+            .enumerate()
+            .for_each(|(t, out)| {
+                let w = rayon::current_thread_index().unwrap_or(0) % tapes.len();
+                let mut tape = tapes[w].lock().unwrap_or_else(|e| e.into_inner());
+                let x = disc.input_mut(&mut tape, out.len());
+                for j in 0..out.len() {
+                    let i = t * tile + j;
+                    norm.pair(
+                        &states[i * d..(i + 1) * d],
+                        &next_states[i * d..(i + 1) * d],
+                        &mut x[j * n0..(j + 1) * n0],
+                    );
+                }
+                disc.forward(p, &mut tape);
+                out.copy_from_slice(disc.scores(&tape));
+            });
     }
 
     /// Style rewards max(0, 1 - 0.25 (D - 1)^2) of transitions into `rewards` `[n]`.

@@ -18,7 +18,12 @@ pub fn bench_student() -> anyhow::Result<Value> {
     let policy = StudentPolicy::new(&cfg, od, ad);
     let mut data = DaggerStorage::new(STEPS, ENVS, od, ad, cfg.latent_dim, policy.state_dim());
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    for v in data.obs.iter_mut().chain(data.teacher_actions.iter_mut()).chain(data.teacher_latents.iter_mut()) {
+    for v in data
+        .obs
+        .iter_mut()
+        .chain(data.teacher_actions.iter_mut())
+        .chain(data.teacher_latents.iter_mut())
+    {
         *v = standard_normal(&mut rng);
     }
     for v in data.h0.iter_mut().chain(data.c0.iter_mut()) {

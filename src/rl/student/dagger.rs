@@ -55,7 +55,14 @@ pub struct DaggerStorage {
 
 impl DaggerStorage {
     /// Buffers for `steps` x `envs`; `state_dim` = LSTM layers x hidden.
-    pub fn new(steps: usize, envs: usize, obs_dim: usize, act_dim: usize, latent_dim: usize, state_dim: usize) -> Self {
+    pub fn new(
+        steps: usize,
+        envs: usize,
+        obs_dim: usize,
+        act_dim: usize,
+        latent_dim: usize,
+        state_dim: usize,
+    ) -> Self {
         let n = steps * envs;
         Self {
             steps,
@@ -109,7 +116,11 @@ impl DaggerStorage {
         let n = self.envs * self.state_dim;
         for (field, got) in [("h0", h.len()), ("c0", c.len())] {
             if got != n {
-                return Err(DaggerError::Shape { field, expected: n, got });
+                return Err(DaggerError::Shape {
+                    field,
+                    expected: n,
+                    got,
+                });
             }
         }
         self.h0.copy_from_slice(h);
@@ -118,7 +129,13 @@ impl DaggerStorage {
     }
 
     /// Appends one step: student obs `[envs, obs]`, teacher labels, dones.
-    pub fn add_step(&mut self, obs: &[f32], teacher_actions: &[f32], teacher_latents: &[f32], dones: &[bool]) -> Result<(), DaggerError> {
+    pub fn add_step(
+        &mut self,
+        obs: &[f32],
+        teacher_actions: &[f32],
+        teacher_latents: &[f32],
+        dones: &[bool],
+    ) -> Result<(), DaggerError> {
         if self.filled == self.steps {
             return Err(DaggerError::Full { steps: self.steps });
         }
@@ -130,13 +147,19 @@ impl DaggerStorage {
             ("dones", dones.len(), 1),
         ] {
             if got != e * d {
-                return Err(DaggerError::Shape { field, expected: e * d, got });
+                return Err(DaggerError::Shape {
+                    field,
+                    expected: e * d,
+                    got,
+                });
             }
         }
         let t = self.filled;
         self.obs[t * e * self.obs_dim..(t + 1) * e * self.obs_dim].copy_from_slice(obs);
-        self.teacher_actions[t * e * self.act_dim..(t + 1) * e * self.act_dim].copy_from_slice(teacher_actions);
-        self.teacher_latents[t * e * self.latent_dim..(t + 1) * e * self.latent_dim].copy_from_slice(teacher_latents);
+        self.teacher_actions[t * e * self.act_dim..(t + 1) * e * self.act_dim]
+            .copy_from_slice(teacher_actions);
+        self.teacher_latents[t * e * self.latent_dim..(t + 1) * e * self.latent_dim]
+            .copy_from_slice(teacher_latents);
         for (d, &b) in self.dones[t * e..(t + 1) * e].iter_mut().zip(dones) {
             *d = b as u8 as f32;
         }

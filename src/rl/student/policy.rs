@@ -55,24 +55,63 @@ impl StudentPolicy {
     /// Builds and initializes the student for observations of `obs_dim` and `act_dim` actions.
     pub fn new(cfg: &StudentConfig, obs_dim: usize, act_dim: usize) -> Self {
         for (what, s) in [("memory_input", cfg.memory_input), ("proprio", cfg.proprio)] {
-            assert!(s.end() <= obs_dim, "student: {what} slice {s:?} exceeds the observation ({obs_dim})");
+            assert!(
+                s.end() <= obs_dim,
+                "student: {what} slice {s:?} exceeds the observation ({obs_dim})"
+            );
         }
         let mut params = ParamStore::new();
-        let memory = Lstm::new(&mut params, "memory", cfg.memory_input.len, cfg.memory_hidden, cfg.memory_layers);
-        let latent = Mlp::new(&mut params, "latent", cfg.memory_hidden, &cfg.latent_hidden, cfg.latent_dim, cfg.activation, crate::nn::Activation::Identity);
-        let low_level = Mlp::new(&mut params, "actor", cfg.latent_dim + cfg.proprio.len, &cfg.low_level_hidden, act_dim, cfg.activation, cfg.low_level_output_activation);
+        let memory = Lstm::new(
+            &mut params,
+            "memory",
+            cfg.memory_input.len,
+            cfg.memory_hidden,
+            cfg.memory_layers,
+        );
+        let latent = Mlp::new(
+            &mut params,
+            "latent",
+            cfg.memory_hidden,
+            &cfg.latent_hidden,
+            cfg.latent_dim,
+            cfg.activation,
+            crate::nn::Activation::Identity,
+        );
+        let low_level = Mlp::new(
+            &mut params,
+            "actor",
+            cfg.latent_dim + cfg.proprio.len,
+            &cfg.low_level_hidden,
+            act_dim,
+            cfg.activation,
+            cfg.low_level_output_activation,
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
         memory.init(&mut params, &mut rng);
         latent.init(&mut params, &mut rng);
         low_level.init(&mut params, &mut rng);
-        Self { params, memory, latent, low_level, cfg: cfg.clone(), obs_dim, act_dim }
+        Self {
+            params,
+            memory,
+            latent,
+            low_level,
+            cfg: cfg.clone(),
+            obs_dim,
+            act_dim,
+        }
     }
 
     /// Copies the teacher's low-level net (`actor.*`) into the student's. Panics when the shapes
     /// differ (the student's low-level net must be the teacher's).
     pub fn init_low_level_from(&mut self, teacher: &ActorCritic) {
-        let n = self.params.copy_prefixed(&teacher.params, "actor.", "actor.");
-        assert_eq!(n, 2 * self.low_level.layers().len(), "student: teacher has {n} of the low-level tensors");
+        let n = self
+            .params
+            .copy_prefixed(&teacher.params, "actor.", "actor.");
+        assert_eq!(
+            n,
+            2 * self.low_level.layers().len(),
+            "student: teacher has {n} of the low-level tensors"
+        );
     }
 
     /// Configuration.
@@ -111,12 +150,33 @@ impl StudentPolicy {
     /// Forward on a tile: `obs` `[obs_dim x steps*b]`, states `[layers x H x b]`, reset mask
     /// `[steps*b]`. Actions in `tape.low.output()`, latents in `tape.latent.output()`.
     #[allow(clippy::too_many_arguments)]
-    pub fn forward(&self, p: &[f32], obs: &[f32], steps: usize, h0: &[f32], c0: &[f32], mask: Option<&[f32]>, tape: &mut StudentTape) {
+    pub fn forward(
+        &self,
+        p: &[f32],
+        obs: &[f32],
+        steps: usize,
+        h0: &[f32],
+        c0: &[f32],
+        mask: Option<&[f32]>,
+        tape: &mut StudentTape,
+    ) {
         let n = obs.len() / self.obs_dim;
         let x = cm(obs, self.obs_dim, n);
         let mi = self.cfg.memory_input;
-        self.memory.forward(p, x.subrows(mi.offset, mi.len), steps, h0, c0, mask, &mut tape.lstm);
-        self.latent.forward(p, cm(tape.lstm.output(), self.memory.hidden(), n), &mut tape.latent);
+        self.memory.forward(
+            p,
+            x.subrows(mi.offset, mi.len),
+            steps,
+            h0,
+            c0,
+            mask,
+            &mut tape.lstm,
+        );
+        self.latent.forward(
+            p,
+            cm(tape.lstm.output(), self.memory.hidden(), n),
+            &mut tape.latent,
+        );
         let (l, pr) = (self.cfg.latent_dim, self.cfg.proprio);
         let w = l + pr.len;
         let lat = tape.latent.output();
@@ -126,22 +186,40 @@ impl StudentPolicy {
             let o = j * self.obs_dim + pr.offset;
             col[l..].copy_from_slice(&obs[o..o + pr.len]);
         }
-        self.low_level.forward(p, cm(&tape.low_in, w, n), &mut tape.low);
+        self.low_level
+            .forward(p, cm(&tape.low_in, w, n), &mut tape.low);
     }
 
     /// Backward of the last forward. Before the call: dL/d(actions) in
     /// `tape.low.output_grad_mut()` and the latent's own loss gradient in
     /// `tape.latent.output_grad_mut()`; the imitation gradient reaching the latent through the
     /// low-level net is added here. `truncation`: see [`Lstm::backward`].
-    pub fn backward(&self, p: &[f32], grads: &mut [f32], obs: &[f32], mask: Option<&[f32]>, truncation: Option<usize>, tape: &mut StudentTape) {
+    pub fn backward(
+        &self,
+        p: &[f32],
+        grads: &mut [f32],
+        obs: &[f32],
+        mask: Option<&[f32]>,
+        truncation: Option<usize>,
+        tape: &mut StudentTape,
+    ) {
         let n = obs.len() / self.obs_dim;
         let (l, pr) = (self.cfg.latent_dim, self.cfg.proprio);
         let w = l + pr.len;
-        self.low_level.backward(p, grads, cm(&tape.low_in, w, n), &mut tape.low, Some(cm_mut(&mut tape.d_low_in, w, n)));
+        self.low_level.backward(
+            p,
+            grads,
+            cm(&tape.low_in, w, n),
+            &mut tape.low,
+            Some(cm_mut(&mut tape.d_low_in, w, n)),
+        );
         {
             let dl = tape.latent.output_grad_mut();
             for j in 0..n {
-                for (d, &x) in dl[j * l..(j + 1) * l].iter_mut().zip(&tape.d_low_in[j * w..j * w + l]) {
+                for (d, &x) in dl[j * l..(j + 1) * l]
+                    .iter_mut()
+                    .zip(&tape.d_low_in[j * w..j * w + l])
+                {
                     *d += x;
                 }
             }
@@ -149,10 +227,24 @@ impl StudentPolicy {
         {
             let hd = self.memory.hidden();
             let (m, dm) = tape.lstm.output_and_grad_mut();
-            self.latent.backward(p, grads, cm(m, hd, n), &mut tape.latent, Some(cm_mut(dm, hd, n)));
+            self.latent.backward(
+                p,
+                grads,
+                cm(m, hd, n),
+                &mut tape.latent,
+                Some(cm_mut(dm, hd, n)),
+            );
         }
         let mi = self.cfg.memory_input;
         let x = cm(obs, self.obs_dim, n);
-        self.memory.backward(p, grads, x.subrows(mi.offset, mi.len), mask, truncation, &mut tape.lstm, None);
+        self.memory.backward(
+            p,
+            grads,
+            x.subrows(mi.offset, mi.len),
+            mask,
+            truncation,
+            &mut tape.lstm,
+            None,
+        );
     }
 }

@@ -33,7 +33,13 @@ impl StudentRunner {
     /// Zero states for `envs` envs.
     pub fn new(policy: &StudentPolicy, envs: usize) -> Self {
         let sd = policy.state_dim();
-        Self { envs, state_dim: sd, h: vec![0.0; envs * sd], c: vec![0.0; envs * sd], workers: Vec::new() }
+        Self {
+            envs,
+            state_dim: sd,
+            h: vec![0.0; envs * sd],
+            c: vec![0.0; envs * sd],
+            workers: Vec::new(),
+        }
     }
 
     /// Current states `[envs, layers * hidden]` (h, c), e.g. for `DaggerStorage::set_initial_state`.
@@ -53,20 +59,40 @@ impl StudentRunner {
 
     /// One policy step: `obs` `[envs, obs_dim]` -> `actions` `[envs, act]` and, when given,
     /// student latents `[envs, latent]`; advances the states.
-    pub fn act(&mut self, policy: &StudentPolicy, obs: &[f32], actions: &mut [f32], mut latents: Option<&mut [f32]>) {
-        let (e_n, od, ad, sd) = (self.envs, policy.obs_dim(), policy.act_dim(), self.state_dim);
+    pub fn act(
+        &mut self,
+        policy: &StudentPolicy,
+        obs: &[f32],
+        actions: &mut [f32],
+        latents: Option<&mut [f32]>,
+    ) {
+        let (e_n, od, ad, sd) = (
+            self.envs,
+            policy.obs_dim(),
+            policy.act_dim(),
+            self.state_dim,
+        );
         let ld = policy.config().latent_dim;
-        assert!(obs.len() == e_n * od && actions.len() == e_n * ad, "student runner: obs / actions are not [{e_n} x ...]");
+        assert!(
+            obs.len() == e_n * od && actions.len() == e_n * ad,
+            "student runner: obs / actions are not [{e_n} x ...]"
+        );
         if let Some(l) = latents.as_deref() {
             assert_eq!(l.len(), e_n * ld, "student runner: latents");
         }
         while self.workers.len() < rayon::current_num_threads() {
             let sl = policy.memory.state_len(TILE);
-            self.workers.push(Mutex::new(RunnerWorker { tape: policy.tape(TILE, 1), h0: vec![0.0; sl], c0: vec![0.0; sl], h1: vec![0.0; sl], c1: vec![0.0; sl] }));
+            self.workers.push(Mutex::new(RunnerWorker {
+                tape: policy.tape(TILE, 1),
+                h0: vec![0.0; sl],
+                c0: vec![0.0; sl],
+                h1: vec![0.0; sl],
+                c1: vec![0.0; sl],
+            }));
         }
         let (layers, hd) = (policy.memory.num_layers(), policy.memory.hidden());
         let workers = &self.workers;
-        let mut lat_chunks: Vec<Option<&mut [f32]>> = match latents.as_deref_mut() {
+        let mut lat_chunks: Vec<Option<&mut [f32]>> = match latents {
             Some(l) => l.chunks_mut(TILE * ld).map(Some).collect(),
             None => (0..e_n.div_ceil(TILE)).map(|_| None).collect(),
         };
@@ -90,7 +116,15 @@ impl StudentRunner {
                     }
                 }
                 let o = &obs[t * TILE * od..(t * TILE + b) * od];
-                policy.forward(policy.params.values(), o, 1, &wk.h0[..sl], &wk.c0[..sl], None, &mut wk.tape);
+                policy.forward(
+                    policy.params.values(),
+                    o,
+                    1,
+                    &wk.h0[..sl],
+                    &wk.c0[..sl],
+                    None,
+                    &mut wk.tape,
+                );
                 act.copy_from_slice(wk.tape.low.output());
                 if let Some(l) = lat {
                     l.copy_from_slice(wk.tape.latent.output());

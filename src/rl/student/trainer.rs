@@ -87,11 +87,18 @@ impl Worker {
         for t in 0..t_n {
             for (j, &e) in envs.iter().enumerate() {
                 let (col, src) = (t * b + j, t * e_n + e as usize);
-                self.obs[col * od..(col + 1) * od].copy_from_slice(&d.obs[src * od..(src + 1) * od]);
-                self.actions[col * ad..(col + 1) * ad].copy_from_slice(&d.teacher_actions[src * ad..(src + 1) * ad]);
-                self.latents[col * ld..(col + 1) * ld].copy_from_slice(&d.teacher_latents[src * ld..(src + 1) * ld]);
+                self.obs[col * od..(col + 1) * od]
+                    .copy_from_slice(&d.obs[src * od..(src + 1) * od]);
+                self.actions[col * ad..(col + 1) * ad]
+                    .copy_from_slice(&d.teacher_actions[src * ad..(src + 1) * ad]);
+                self.latents[col * ld..(col + 1) * ld]
+                    .copy_from_slice(&d.teacher_latents[src * ld..(src + 1) * ld]);
                 // The state is reset before step t when the episode ended at t - 1.
-                self.mask[col] = if t == 0 { 1.0 } else { 1.0 - d.dones[src - e_n] };
+                self.mask[col] = if t == 0 {
+                    1.0
+                } else {
+                    1.0 - d.dones[src - e_n]
+                };
             }
         }
         // States: per env [layers * H] -> tile [layers x H x b].
@@ -128,7 +135,14 @@ impl StudentTrainer {
         let proto = Worker::new(&policy, cfg.tile_sequences, steps);
         Self {
             adam: Adam::new(&policy.params, cfg.adam.clone()),
-            shards: Shards::new(cfg.grad_shards, |_| Shard { grads: vec![0.0; n], sums: StudentSums::default() }, move || proto.clone()),
+            shards: Shards::new(
+                cfg.grad_shards,
+                |_| Shard {
+                    grads: vec![0.0; n],
+                    sums: StudentSums::default(),
+                },
+                move || proto.clone(),
+            ),
             grads: vec![0.0; n],
             perm: Vec::new(),
             policy,
@@ -152,14 +166,21 @@ impl StudentTrainer {
     pub fn minibatch_gradient(&mut self, data: &DaggerStorage, envs: &[u32]) -> StudentSums {
         let pol = &self.policy;
         assert!(
-            data.steps() == self.steps && data.obs_dim() == pol.obs_dim() && data.act_dim() == pol.act_dim() && data.latent_dim() == self.cfg.latent_dim && data.state_dim() == pol.state_dim(),
+            data.steps() == self.steps
+                && data.obs_dim() == pol.obs_dim()
+                && data.act_dim() == pol.act_dim()
+                && data.latent_dim() == self.cfg.latent_dim
+                && data.state_dim() == pol.state_dim(),
             "student: DAgger data shapes do not match the student"
         );
         let p = pol.params.values();
         let (t_n, tile, shards) = (self.steps, self.cfg.tile_sequences, self.shards.len());
         let (ad, ld) = (pol.act_dim(), self.cfg.latent_dim);
         let elems = (envs.len() * t_n) as f32;
-        let (s_im, s_rec) = (2.0 * self.cfg.imitation_coef / (elems * ad as f32), 2.0 * self.cfg.reconstruction_coef / (elems * ld as f32));
+        let (s_im, s_rec) = (
+            2.0 * self.cfg.imitation_coef / (elems * ad as f32),
+            2.0 * self.cfg.reconstruction_coef / (elems * ld as f32),
+        );
         let trunc = (self.cfg.bptt_truncation > 0).then_some(self.cfg.bptt_truncation);
         let od = pol.obs_dim();
         self.shards.run(|i, shard, w| {
@@ -173,7 +194,15 @@ impl StudentTrainer {
                 let n = b * t_n;
                 w.gather(data, &envs[lo..hi]);
                 let sl = pol.memory.state_len(b);
-                pol.forward(p, &w.obs[..od * n], t_n, &w.h0[..sl], &w.c0[..sl], Some(&w.mask[..n]), &mut w.tape);
+                pol.forward(
+                    p,
+                    &w.obs[..od * n],
+                    t_n,
+                    &w.h0[..sl],
+                    &w.c0[..sl],
+                    Some(&w.mask[..n]),
+                    &mut w.tape,
+                );
                 {
                     let (a, da) = w.tape.low.output_and_grad_mut();
                     for ((d, &x), &y) in da.iter_mut().zip(a).zip(&w.actions[..ad * n]) {
@@ -188,7 +217,14 @@ impl StudentTrainer {
                         *d = s_rec * e;
                     }
                 }
-                pol.backward(p, &mut shard.grads, &w.obs[..od * n], Some(&w.mask[..n]), trunc, &mut w.tape);
+                pol.backward(
+                    p,
+                    &mut shard.grads,
+                    &w.obs[..od * n],
+                    Some(&w.mask[..n]),
+                    trunc,
+                    &mut w.tape,
+                );
                 lo = hi;
             }
         });
@@ -205,7 +241,11 @@ impl StudentTrainer {
     pub fn update(&mut self, data: &DaggerStorage, rng: &mut ChaCha8Rng) -> StudentStats {
         let e = data.envs();
         let mb = e / self.cfg.num_mini_batches.max(1);
-        assert!(mb > 0, "student: {e} sequences for {} minibatches", self.cfg.num_mini_batches);
+        assert!(
+            mb > 0,
+            "student: {e} sequences for {} minibatches",
+            self.cfg.num_mini_batches
+        );
         if self.perm.len() != e {
             self.perm = (0..e as u32).collect();
         }
@@ -221,7 +261,11 @@ impl StudentTrainer {
                 } else {
                     crate::nn::clip::sum_of_squares(&self.grads).sqrt() as f32
                 };
-                self.adam.step(self.policy.params.values_mut(), &mut self.grads, self.cfg.learning_rate);
+                self.adam.step(
+                    self.policy.params.values_mut(),
+                    &mut self.grads,
+                    self.cfg.learning_rate,
+                );
                 let elems = (mb * data.steps()) as f64;
                 st.imitation_loss += sums.imitation / (elems * data.act_dim() as f64);
                 st.reconstruction_loss += sums.reconstruction / (elems * data.latent_dim() as f64);
@@ -289,7 +333,10 @@ mod tests {
         let n = b * steps;
         // Tile-ordered inputs (column t*b + j), as the trainer gathers them.
         let col = |t: usize, j: usize| t * envs + idx[j] as usize;
-        let x: Vec<f64> = (0..steps).flat_map(|t| (0..b).flat_map(move |j| (0..3).map(move |k| (t, j, k)))).map(|(t, j, k)| data.obs[col(t, j) * od + k] as f64).collect();
+        let x: Vec<f64> = (0..steps)
+            .flat_map(|t| (0..b).flat_map(move |j| (0..3).map(move |k| (t, j, k))))
+            .map(|(t, j, k)| data.obs[col(t, j) * od + k] as f64)
+            .collect();
         let mut h0 = vec![0f64; policy.memory.state_len(b)];
         let mut c0 = h0.clone();
         for (j, &e) in idx.iter().enumerate() {
@@ -300,7 +347,16 @@ mod tests {
                 }
             }
         }
-        let mask: Vec<f32> = (0..steps).flat_map(|t| (0..b).map(move |j| (t, j))).map(|(t, j)| if t == 0 { 1.0 } else { 1.0 - data.dones[col(t - 1, j)] }).collect();
+        let mask: Vec<f32> = (0..steps)
+            .flat_map(|t| (0..b).map(move |j| (t, j)))
+            .map(|(t, j)| {
+                if t == 0 {
+                    1.0
+                } else {
+                    1.0 - data.dones[col(t - 1, j)]
+                }
+            })
+            .collect();
         let loss = |p: &[f64]| -> f64 {
             let m = reference_lstm(&policy.memory, p, &x, steps, b, &h0, &c0, &mask, None).top;
             let lat = reference_mlp(&policy.latent, p, &m, n);
@@ -318,10 +374,12 @@ mod tests {
                 for j in 0..b {
                     let c = t * b + j;
                     for k in 0..ad {
-                        im += (a[c * ad + k] - data.teacher_actions[col(t, j) * ad + k] as f64).powi(2);
+                        im += (a[c * ad + k] - data.teacher_actions[col(t, j) * ad + k] as f64)
+                            .powi(2);
                     }
                     for k in 0..3 {
-                        rec += (lat[c * 3 + k] - data.teacher_latents[col(t, j) * 3 + k] as f64).powi(2);
+                        rec += (lat[c * 3 + k] - data.teacher_latents[col(t, j) * 3 + k] as f64)
+                            .powi(2);
                     }
                 }
             }
