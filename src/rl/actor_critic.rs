@@ -523,6 +523,48 @@ impl ActorCritic {
         mu: &mut [f32],
         values: &mut [f32],
     ) {
+        self.evaluate_inner(obs, critic_obs, ws, mu, values, None)
+    }
+
+    /// Size of the teacher latent [l_e, l_p] (stage-2 networks; 0 otherwise).
+    pub fn latent_dim(&self) -> usize {
+        self.encoded_actor()
+            .map_or(0, |a| a.layout.terrain.latent + a.layout.privileged.latent)
+    }
+
+    /// DAgger labels of the stage-2 teacher: action means `[envs, act]`, values `[envs]` and
+    /// latents [l_e, l_p] `[envs, latent_dim]`. Panics for a network without encoders.
+    pub fn teacher_labels(
+        &self,
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        ws: &mut ActWorkspace,
+        mu: &mut [f32],
+        values: &mut [f32],
+        latents: &mut [f32],
+    ) {
+        let ld = self.latent_dim();
+        assert!(
+            ld > 0,
+            "actor-critic: teacher labels need the stage-2 encoders"
+        );
+        assert_eq!(
+            latents.len(),
+            values.len() * ld,
+            "actor-critic: latents are not [envs x {ld}]"
+        );
+        self.evaluate_inner(obs, critic_obs, ws, mu, values, Some(latents))
+    }
+
+    fn evaluate_inner(
+        &self,
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        ws: &mut ActWorkspace,
+        mu: &mut [f32],
+        values: &mut [f32],
+        latents: Option<&mut [f32]>,
+    ) {
         const TILE: usize = 256;
         assert!(
             obs.len().is_multiple_of(self.obs_dim),
@@ -546,10 +588,16 @@ impl ActorCritic {
         }
         let tapes = &ws.tapes;
         let (od, ad, cd) = (self.obs_dim, self.act_dim, self.critic_obs_dim.unwrap_or(0));
+        let ld = self.latent_dim();
+        let mut lat_chunks: Vec<Option<&mut [f32]>> = match latents {
+            Some(l) => l.chunks_mut(TILE * ld).map(Some).collect(),
+            None => (0..envs.div_ceil(TILE)).map(|_| None).collect(),
+        };
         mu.par_chunks_mut(TILE * ad)
             .zip(values.par_chunks_mut(TILE))
+            .zip(lat_chunks.par_iter_mut())
             .enumerate()
-            .for_each(|(k, (mu_t, v_t))| {
+            .for_each(|(k, ((mu_t, v_t), lat_t))| {
                 let b = v_t.len();
                 let lo = k * TILE;
                 let w = rayon::current_thread_index().unwrap_or(0) % tapes.len();
@@ -560,6 +608,12 @@ impl ActorCritic {
                 let out = self.outputs(&mut tape);
                 mu_t.copy_from_slice(out.mu);
                 v_t.copy_from_slice(out.value);
+                if let (Some(lat), TapeInner::Encoded { low_in, .. }) = (lat_t, &tape.inner) {
+                    let w = self.encoded_actor().map_or(0, |a| a.low_level.in_dim());
+                    for j in 0..b {
+                        lat[j * ld..(j + 1) * ld].copy_from_slice(&low_in[j * w..j * w + ld]);
+                    }
+                }
             });
     }
 
@@ -682,6 +736,41 @@ mod tests {
             },
             None,
         );
+    }
+
+    #[test]
+    fn teacher_labels_are_the_encoder_outputs() {
+        let ac = ActorCritic::new(&ActorCriticConfig::stage2(), 292, None, 18);
+        assert_eq!(ac.latent_dim(), 24);
+        let envs = 3;
+        let obs: Vec<f32> = (0..envs * 292)
+            .map(|i| ((i * 7) % 11) as f32 * 0.1 - 0.5)
+            .collect();
+        let (mut mu, mut v, mut lat) = (
+            vec![0f32; envs * 18],
+            vec![0f32; envs],
+            vec![0f32; envs * 24],
+        );
+        ac.teacher_labels(
+            &obs,
+            None,
+            &mut ActWorkspace::default(),
+            &mut mu,
+            &mut v,
+            &mut lat,
+        );
+        let ea = ac.encoded_actor().unwrap();
+        let mut t = ea.terrain.tape(envs);
+        let x: Vec<f32> = (0..envs)
+            .flat_map(|j| obs[j * 292 + 105..(j + 1) * 292].to_vec())
+            .collect();
+        ea.terrain
+            .forward(ac.params.values(), cm(&x, 187, envs), &mut t);
+        for j in 0..envs {
+            for k in 0..16 {
+                assert!((lat[j * 24 + k] - t.output()[j * 16 + k]).abs() < 1e-6);
+            }
+        }
     }
 
     #[test]
