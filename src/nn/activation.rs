@@ -43,37 +43,47 @@ fn leaky(z: f32) -> f32 {
     if z > 0.0 { z } else { LEAKY_RELU_SLOPE * z }
 }
 
-/// y <- f(y + b[row]) over a contiguous column-major `[rows x cols]` buffer.
+/// y <- f(y + b[row]) over a contiguous column-major `[rows x cols]` buffer (loop body).
 #[inline(always)]
-fn bias_map(y: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Copy) {
+fn bias_map_body(y: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Copy) {
     let rows = bias.len();
-    vectorized(
-        #[inline(always)]
-        || {
-            for col in y.chunks_exact_mut(rows) {
-                for (v, &b) in col.iter_mut().zip(bias) {
-                    *v = f(*v + b);
-                }
-            }
-        },
-    )
+    for col in y.chunks_exact_mut(rows) {
+        for (v, &b) in col.iter_mut().zip(bias) {
+            *v = f(*v + b);
+        }
+    }
 }
 
-/// dy <- dy * g(y); db[row] += sum over columns of the result.
+/// [`bias_map_body`], vectorized.
+#[inline(always)]
+fn bias_map(y: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Copy) {
+    vectorized(|| bias_map_body(y, bias, f))
+}
+
+/// dy <- dy * g(y); db[row] += sum over columns of the result (loop body).
+#[inline(always)]
+fn grad_map_body(dy: &mut [f32], y: &[f32], db: &mut [f32], g: impl Fn(f32) -> f32 + Copy) {
+    let rows = db.len();
+    for (dcol, ycol) in dy.chunks_exact_mut(rows).zip(y.chunks_exact(rows)) {
+        for ((d, &yv), acc) in dcol.iter_mut().zip(ycol).zip(db.iter_mut()) {
+            *d *= g(yv);
+            *acc += *d;
+        }
+    }
+}
+
+/// [`grad_map_body`], vectorized.
 #[inline(always)]
 fn grad_map(dy: &mut [f32], y: &[f32], db: &mut [f32], g: impl Fn(f32) -> f32 + Copy) {
-    let rows = db.len();
-    vectorized(
-        #[inline(always)]
-        || {
-            for (dcol, ycol) in dy.chunks_exact_mut(rows).zip(y.chunks_exact(rows)) {
-                for ((d, &yv), acc) in dcol.iter_mut().zip(ycol).zip(db.iter_mut()) {
-                    *d *= g(yv);
-                    *acc += *d;
-                }
-            }
-        },
-    )
+    vectorized(|| grad_map_body(dy, y, db, g))
+}
+
+/// y <- f(y) (loop body).
+#[inline(always)]
+fn map_body(y: &mut [f32], f: impl Fn(f32) -> f32 + Copy) {
+    for v in y.iter_mut() {
+        *v = f(*v);
+    }
 }
 
 impl Activation {
@@ -148,14 +158,12 @@ impl Activation {
 
     /// Applies the activation in place without a bias.
     pub fn forward_inplace(self, y: &mut [f32]) {
-        if self == Activation::Identity {
-            return;
+        match self {
+            Activation::Identity => {}
+            Activation::Elu => vectorized(|| map_body(y, elu)),
+            Activation::Tanh => vectorized(|| map_body(y, fastmath::tanh)),
+            Activation::LeakyRelu => vectorized(|| map_body(y, leaky)),
         }
-        vectorized(|| {
-            for v in y.iter_mut() {
-                *v = self.apply(*v);
-            }
-        })
     }
 
     /// Backward through the activation and the bias of the layer that produced `y`:

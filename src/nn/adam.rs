@@ -105,21 +105,23 @@ impl Adam {
         let step = (lr as f64 / bc1) as f32;
         let inv_sqrt_bc2 = (1.0 / bc2.sqrt()) as f32;
         let (m, v) = (&mut self.m, &mut self.v);
-        vectorized(
-            #[inline(always)]
-            || {
-                for (((p, &g), m), v) in params
-                    .iter_mut()
-                    .zip(grads.iter())
-                    .zip(m.iter_mut())
-                    .zip(v.iter_mut())
-                {
-                    *m = beta1 * *m + (1.0 - beta1) * g;
-                    *v = beta2 * *v + (1.0 - beta2) * g * g;
-                    *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
-                }
-            },
-        )
+        vectorized(|| adam_body(params, grads, m, v, [beta1, beta2, eps, step, inv_sqrt_bc2]))
+    }
+}
+
+/// The Adam update loop; `c` = [beta1, beta2, eps, lr / (1 - beta1^t), 1 / sqrt(1 - beta2^t)].
+#[inline(always)]
+fn adam_body(params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32], c: [f32; 5]) {
+    let [beta1, beta2, eps, step, inv_sqrt_bc2] = c;
+    for (((p, &g), m), v) in params
+        .iter_mut()
+        .zip(grads)
+        .zip(m.iter_mut())
+        .zip(v.iter_mut())
+    {
+        *m = beta1 * *m + (1.0 - beta1) * g;
+        *v = beta2 * *v + (1.0 - beta2) * g * g;
+        *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
     }
 }
 

@@ -3,25 +3,34 @@
 
 use super::fastmath::vectorized;
 
+/// Sum of squares of whole 16-blocks into 16 accumulators (loop body).
+#[inline(always)]
+fn squares_body(g: &[f32], acc: &mut [f32; 16]) {
+    for c in g.chunks_exact(16) {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x * x;
+        }
+    }
+}
+
+/// g <- g * c (loop body).
+#[inline(always)]
+fn scale_body(g: &mut [f32], c: f32) {
+    for x in g.iter_mut() {
+        *x *= c;
+    }
+}
+
 /// Sum of squares with 16 independent f32 accumulators (vectorizes), finished in f64.
 pub fn sum_of_squares(g: &[f32]) -> f64 {
     let mut acc = [0f32; 16];
-    let chunks = g.chunks_exact(16);
-    let tail: f64 = chunks
+    let tail: f64 = g
+        .chunks_exact(16)
         .remainder()
         .iter()
         .map(|&x| (x as f64) * (x as f64))
         .sum();
-    vectorized(
-        #[inline(always)]
-        || {
-            for c in chunks {
-                for (a, &x) in acc.iter_mut().zip(c) {
-                    *a += x * x;
-                }
-            }
-        },
-    );
+    vectorized(|| squares_body(g, &mut acc));
     acc.iter().map(|&a| a as f64).sum::<f64>() + tail
 }
 
@@ -30,11 +39,7 @@ pub fn clip_grad_norm(grads: &mut [f32], max_norm: f32) -> f32 {
     let norm = sum_of_squares(grads).sqrt() as f32;
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
-        vectorized(|| {
-            for g in grads.iter_mut() {
-                *g *= coef;
-            }
-        });
+        vectorized(|| scale_body(grads, coef));
     }
     norm
 }

@@ -27,7 +27,9 @@
 use faer::{MatMut, MatRef};
 use rand_chacha::ChaCha8Rng;
 
-use super::fastmath::{self, vectorized};
+use faer::traits::pulp::Simd;
+
+use super::fastmath::{self, SimdKernel, run_simd_kernel, sigmoid_s, tanh_s};
 use super::gemm::{cm, cm_mut, gemm, rm, rm_mut};
 use super::init::uniform;
 use super::params::{ParamStore, TensorId};
@@ -331,15 +333,15 @@ impl Lstm {
                     w_hh,
                     cm(&lt.h_prev[t * hb..(t + 1) * hb], hd, batch),
                 );
-                gates_forward(
+                run_simd_kernel(GatesForward {
                     g,
-                    &tape.bias,
-                    &lt.c_prev[t * hb..(t + 1) * hb],
-                    &mut lt.c_last[..hb],
-                    &mut lt.tanh_c[t * hb..(t + 1) * hb],
-                    &mut lt.h[t * hb..(t + 1) * hb],
+                    bias: &tape.bias,
+                    c_prev: &lt.c_prev[t * hb..(t + 1) * hb],
+                    c: &mut lt.c_last[..hb],
+                    tanh_c: &mut lt.tanh_c[t * hb..(t + 1) * hb],
+                    h: &mut lt.h[t * hb..(t + 1) * hb],
                     hd,
-                );
+                });
             }
         }
     }
@@ -452,53 +454,87 @@ impl Lstm {
     }
 }
 
+/// One LSTM cell from its pre-activations: (i, f, g, o, c_t, tanh c_t, h_t).
+#[inline(always)]
+fn cell(zi: f32, zf: f32, zg: f32, zo: f32, c_prev: f32) -> [f32; 7] {
+    let i = fastmath::sigmoid(zi);
+    let f = fastmath::sigmoid(zf);
+    let g = fastmath::tanh(zg);
+    let o = fastmath::sigmoid(zo);
+    let c = f * c_prev + i * g;
+    let t = fastmath::tanh(c);
+    [i, f, g, o, c, t, o * t]
+}
+
 /// Gate nonlinearities and the state update for one step: `g` holds the pre-activations
 /// `[4H x b]` (bias not yet added) and receives the activations i, f, g, o; `c_prev` is
 /// c_{t-1}; `c`, `tanh_c` and `h` receive c_t, tanh(c_t) and h_t.
-#[inline(always)]
-fn gates_forward(
-    g: &mut [f32],
-    bias: &[f32],
-    c_prev: &[f32],
-    c: &mut [f32],
-    tanh_c: &mut [f32],
-    h: &mut [f32],
+struct GatesForward<'a> {
+    g: &'a mut [f32],
+    bias: &'a [f32],
+    c_prev: &'a [f32],
+    c: &'a mut [f32],
+    tanh_c: &'a mut [f32],
+    h: &'a mut [f32],
     hd: usize,
-) {
-    vectorized(
-        #[inline(always)]
-        || {
-            let (bi, rest) = bias.split_at(hd);
-            let (bf, rest) = rest.split_at(hd);
-            let (bg, bo) = rest.split_at(hd);
-            for ((((gc, cp), cc), tc), hc) in g
-                .chunks_exact_mut(4 * hd)
-                .zip(c_prev.chunks_exact(hd))
-                .zip(c.chunks_exact_mut(hd))
-                .zip(tanh_c.chunks_exact_mut(hd))
-                .zip(h.chunks_exact_mut(hd))
-            {
-                let (gi, rest) = gc.split_at_mut(hd);
-                let (gf, rest) = rest.split_at_mut(hd);
-                let (gg, go) = rest.split_at_mut(hd);
-                for u in 0..hd {
-                    let i = fastmath::sigmoid(gi[u] + bi[u]);
-                    let f = fastmath::sigmoid(gf[u] + bf[u]);
-                    let gv = fastmath::tanh(gg[u] + bg[u]);
-                    let o = fastmath::sigmoid(go[u] + bo[u]);
-                    let cn = f * cp[u] + i * gv;
-                    let t = fastmath::tanh(cn);
-                    gi[u] = i;
-                    gf[u] = f;
-                    gg[u] = gv;
-                    go[u] = o;
-                    cc[u] = cn;
-                    tc[u] = t;
-                    hc[u] = o * t;
-                }
+}
+
+impl SimdKernel for GatesForward<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        let hd = self.hd;
+        let (bi, rest) = self.bias.split_at(hd);
+        let (bf, rest) = rest.split_at(hd);
+        let (bg, bo) = rest.split_at(hd);
+        for ((((gc, cp), cc), tc), hc) in self
+            .g
+            .chunks_exact_mut(4 * hd)
+            .zip(self.c_prev.chunks_exact(hd))
+            .zip(self.c.chunks_exact_mut(hd))
+            .zip(self.tanh_c.chunks_exact_mut(hd))
+            .zip(self.h.chunks_exact_mut(hd))
+        {
+            let (gi, rest) = gc.split_at_mut(hd);
+            let (gf, rest) = rest.split_at_mut(hd);
+            let (gg, go) = rest.split_at_mut(hd);
+            // SIMD head, scalar tail (bitwise the same arithmetic).
+            let (vi, ti) = S::as_mut_simd_f32s(gi);
+            let (vf, tf) = S::as_mut_simd_f32s(gf);
+            let (vg, tg) = S::as_mut_simd_f32s(gg);
+            let (vo, to) = S::as_mut_simd_f32s(go);
+            let (vbi, tbi) = S::as_simd_f32s(bi);
+            let (vbf, tbf) = S::as_simd_f32s(bf);
+            let (vbg, tbg) = S::as_simd_f32s(bg);
+            let (vbo, tbo) = S::as_simd_f32s(bo);
+            let (vcp, tcp) = S::as_simd_f32s(cp);
+            let (vc, tcc) = S::as_mut_simd_f32s(cc);
+            let (vt, ttc) = S::as_mut_simd_f32s(tc);
+            let (vh, thc) = S::as_mut_simd_f32s(hc);
+            for k in 0..vi.len() {
+                let i = sigmoid_s(s, s.add_f32s(vi[k], vbi[k]));
+                let f = sigmoid_s(s, s.add_f32s(vf[k], vbf[k]));
+                let g = tanh_s(s, s.add_f32s(vg[k], vbg[k]));
+                let o = sigmoid_s(s, s.add_f32s(vo[k], vbo[k]));
+                let c = s.add_f32s(s.mul_f32s(f, vcp[k]), s.mul_f32s(i, g));
+                let t = tanh_s(s, c);
+                (vi[k], vf[k], vg[k], vo[k]) = (i, f, g, o);
+                (vc[k], vt[k], vh[k]) = (c, t, s.mul_f32s(o, t));
             }
-        },
-    )
+            for u in 0..ti.len() {
+                let r = cell(
+                    ti[u] + tbi[u],
+                    tf[u] + tbf[u],
+                    tg[u] + tbg[u],
+                    to[u] + tbo[u],
+                    tcp[u],
+                );
+                (ti[u], tf[u], tg[u], to[u]) = (r[0], r[1], r[2], r[3]);
+                (tcc[u], ttc[u], thc[u]) = (r[4], r[5], r[6]);
+            }
+        }
+    }
 }
 
 struct GateBackward<'a> {
@@ -512,54 +548,118 @@ struct GateBackward<'a> {
     dbias: &'a mut [f32],
 }
 
+/// Backward of one cell: from (i, f, g, o, c_{t-1}, tanh c_t), dL/dh_t and dL/dc_t (from
+/// t + 1) to dL/d(pre-activations) [i, f, g, o] and dL/dc_{t-1}.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn cell_backward(
+    i: f32,
+    f: f32,
+    g: f32,
+    o: f32,
+    cp: f32,
+    t: f32,
+    dh: f32,
+    dc_next: f32,
+) -> [f32; 5] {
+    let dc = dc_next + dh * o * (1.0 - t * t);
+    [
+        dc * g * i * (1.0 - i),
+        dc * cp * f * (1.0 - f),
+        dc * i * (1.0 - g * g),
+        dh * t * o * (1.0 - o),
+        dc * f,
+    ]
+}
+
 /// One step backward through the gates: from dL/dh_t (from above plus from step t+1) and
 /// dL/dc_t (from step t+1) to dL/d(pre-activation gates), and dc_carry <- dL/dc_{t-1}.
 #[inline(always)]
 fn gates_backward(a: GateBackward<'_>, hd: usize) {
-    vectorized(
-        #[inline(always)]
-        || {
-            let (dbi, rest) = a.dbias.split_at_mut(hd);
-            let (dbf, rest) = rest.split_at_mut(hd);
-            let (dbg, dbo) = rest.split_at_mut(hd);
-            for ((((((gc, cp), tc), dh), dhc), dcc), dgc) in a
-                .gates
-                .chunks_exact(4 * hd)
-                .zip(a.c_prev.chunks_exact(hd))
-                .zip(a.tanh_c.chunks_exact(hd))
-                .zip(a.dh.chunks_exact(hd))
-                .zip(a.dh_carry.chunks_exact(hd))
-                .zip(a.dc_carry.chunks_exact_mut(hd))
-                .zip(a.dgates.chunks_exact_mut(4 * hd))
-            {
-                let (gi, rest) = gc.split_at(hd);
-                let (gf, rest) = rest.split_at(hd);
-                let (gg, go) = rest.split_at(hd);
-                let (di, rest) = dgc.split_at_mut(hd);
-                let (df, rest) = rest.split_at_mut(hd);
-                let (dgg, dgo) = rest.split_at_mut(hd);
-                for u in 0..hd {
-                    let (i, f, g, o) = (gi[u], gf[u], gg[u], go[u]);
-                    let t = tc[u];
-                    let dhv = dh[u] + dhc[u];
-                    let dc = dcc[u] + dhv * o * (1.0 - t * t);
-                    let vo = dhv * t * o * (1.0 - o);
-                    let vi = dc * g * i * (1.0 - i);
-                    let vf = dc * cp[u] * f * (1.0 - f);
-                    let vg = dc * i * (1.0 - g * g);
-                    di[u] = vi;
-                    df[u] = vf;
-                    dgg[u] = vg;
-                    dgo[u] = vo;
-                    dbi[u] += vi;
-                    dbf[u] += vf;
-                    dbg[u] += vg;
-                    dbo[u] += vo;
-                    dcc[u] = dc * f;
-                }
+    run_simd_kernel(GatesBackward(a, hd))
+}
+
+struct GatesBackward<'a>(GateBackward<'a>, usize);
+
+impl SimdKernel for GatesBackward<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        let (a, hd) = (self.0, self.1);
+        let (dbi, rest) = a.dbias.split_at_mut(hd);
+        let (dbf, rest) = rest.split_at_mut(hd);
+        let (dbg, dbo) = rest.split_at_mut(hd);
+        let one = s.splat_f32s(1.0);
+        for ((((((gc, cp), tc), dh), dhc), dcc), dgc) in a
+            .gates
+            .chunks_exact(4 * hd)
+            .zip(a.c_prev.chunks_exact(hd))
+            .zip(a.tanh_c.chunks_exact(hd))
+            .zip(a.dh.chunks_exact(hd))
+            .zip(a.dh_carry.chunks_exact(hd))
+            .zip(a.dc_carry.chunks_exact_mut(hd))
+            .zip(a.dgates.chunks_exact_mut(4 * hd))
+        {
+            let (gi, rest) = gc.split_at(hd);
+            let (gf, rest) = rest.split_at(hd);
+            let (gg, go) = rest.split_at(hd);
+            let (di, rest) = dgc.split_at_mut(hd);
+            let (df, rest) = rest.split_at_mut(hd);
+            let (dgg, dgo) = rest.split_at_mut(hd);
+            let ((vi, ti), (vf, tf)) = (S::as_simd_f32s(gi), S::as_simd_f32s(gf));
+            let ((vg, tg), (vo, to)) = (S::as_simd_f32s(gg), S::as_simd_f32s(go));
+            let ((vcp, tcp), (vt, ttc)) = (S::as_simd_f32s(cp), S::as_simd_f32s(tc));
+            let ((vdh, tdh), (vdhc, tdhc)) = (S::as_simd_f32s(dh), S::as_simd_f32s(dhc));
+            let (vdcc, tdcc) = S::as_mut_simd_f32s(dcc);
+            let ((wi, ui), (wf, uf)) = (S::as_mut_simd_f32s(di), S::as_mut_simd_f32s(df));
+            let ((wg, ug), (wo, uo)) = (S::as_mut_simd_f32s(dgg), S::as_mut_simd_f32s(dgo));
+            let ((bi, ci), (bf, cf)) = (
+                S::as_mut_simd_f32s(&mut dbi[..]),
+                S::as_mut_simd_f32s(&mut dbf[..]),
+            );
+            let ((bg, cg), (bo, co)) = (
+                S::as_mut_simd_f32s(&mut dbg[..]),
+                S::as_mut_simd_f32s(&mut dbo[..]),
+            );
+            for k in 0..vi.len() {
+                let (i, f, g, o, t) = (vi[k], vf[k], vg[k], vo[k], vt[k]);
+                let dhv = s.add_f32s(vdh[k], vdhc[k]);
+                // The arithmetic of `cell_backward`, in the same order.
+                let dc = s.add_f32s(
+                    vdcc[k],
+                    s.mul_f32s(s.mul_f32s(dhv, o), s.sub_f32s(one, s.mul_f32s(t, t))),
+                );
+                let xi = s.mul_f32s(s.mul_f32s(s.mul_f32s(dc, g), i), s.sub_f32s(one, i));
+                let xf = s.mul_f32s(s.mul_f32s(s.mul_f32s(dc, vcp[k]), f), s.sub_f32s(one, f));
+                let xg = s.mul_f32s(s.mul_f32s(dc, i), s.sub_f32s(one, s.mul_f32s(g, g)));
+                let xo = s.mul_f32s(s.mul_f32s(s.mul_f32s(dhv, t), o), s.sub_f32s(one, o));
+                (wi[k], wf[k], wg[k], wo[k]) = (xi, xf, xg, xo);
+                vdcc[k] = s.mul_f32s(dc, f);
+                bi[k] = s.add_f32s(bi[k], xi);
+                bf[k] = s.add_f32s(bf[k], xf);
+                bg[k] = s.add_f32s(bg[k], xg);
+                bo[k] = s.add_f32s(bo[k], xo);
             }
-        },
-    )
+            for u in 0..ti.len() {
+                let r = cell_backward(
+                    ti[u],
+                    tf[u],
+                    tg[u],
+                    to[u],
+                    tcp[u],
+                    ttc[u],
+                    tdh[u] + tdhc[u],
+                    tdcc[u],
+                );
+                (ui[u], uf[u], ug[u], uo[u], tdcc[u]) = (r[0], r[1], r[2], r[3], r[4]);
+                ci[u] += r[0];
+                cf[u] += r[1];
+                cg[u] += r[2];
+                co[u] += r[3];
+            }
+        }
+    }
 }
 
 #[cfg(test)]

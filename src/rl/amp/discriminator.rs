@@ -98,17 +98,32 @@ impl DiscSums {
     }
 }
 
-/// y[r, c] <- y[r, c] + f'(h[r, c]) * x[r, c] * s[c]-style elementwise helpers over `[rows x b]`.
+/// out <- f(out, a, b) elementwise (loop body).
+#[inline(always)]
+fn zip3_body(out: &mut [f32], a: &[f32], b: &[f32], f: impl Fn(f32, f32, f32) -> f32 + Copy) {
+    for ((o, &x), &y) in out.iter_mut().zip(a).zip(b) {
+        *o = f(*o, x, y);
+    }
+}
+
+/// [`zip3_body`], vectorized.
 #[inline(always)]
 fn zip3(out: &mut [f32], a: &[f32], b: &[f32], f: impl Fn(f32, f32, f32) -> f32 + Copy) {
-    vectorized(
-        #[inline(always)]
-        || {
-            for ((o, &x), &y) in out.iter_mut().zip(a).zip(b) {
-                *o = f(*o, x, y);
-            }
-        },
-    )
+    vectorized(|| zip3_body(out, a, b, f))
+}
+
+/// out <- f(a, b, c) elementwise (loop body).
+#[inline(always)]
+fn map3_body(
+    out: &mut [f32],
+    a: &[f32],
+    b: &[f32],
+    c: &[f32],
+    f: impl Fn(f32, f32, f32) -> f32 + Copy,
+) {
+    for (((o, &x), &y), &z) in out.iter_mut().zip(a).zip(b).zip(c) {
+        *o = f(x, y, z);
+    }
 }
 
 impl Discriminator {
@@ -423,9 +438,11 @@ impl Discriminator {
                 zip3(vbar, h, ub, |_, h, u| act.derivative(h) * u);
                 let v = &tape.v[l][..n * b];
                 let zb = &mut tape.left[l][n * b..2 * n * b];
-                for ((z, &hv), (&vv, &uv)) in zb.iter_mut().zip(h).zip(v.iter().zip(ub)) {
-                    *z = act.second_derivative(hv) * vv * uv;
-                }
+                vectorized(|| {
+                    map3_body(zb, h, v, ub, |hv, vv, uv| {
+                        act.second_derivative(hv) * vv * uv
+                    })
+                });
                 let next = &self.trunk[l + 1];
                 gemm(
                     cm_mut(&mut tape.ubar_next, next.out_dim, b),
@@ -438,25 +455,23 @@ impl Discriminator {
                 let ub = &tape.ubar[..n * b];
                 let gw = self.head.weight.of_mut(g);
                 for j in 0..b {
-                    for ((gk, &hv), &uv) in gw
-                        .iter_mut()
-                        .zip(&h[j * n..(j + 1) * n])
-                        .zip(&ub[j * n..(j + 1) * n])
-                    {
-                        *gk += act.derivative(hv) * uv;
-                    }
+                    let r = j * n..(j + 1) * n;
+                    zip3(gw, &h[r.clone()], &ub[r], |g, hv, uv| {
+                        g + act.derivative(hv) * uv
+                    });
                 }
                 let zb = &mut tape.left[l][n * b..2 * n * b];
                 for j in 0..b {
                     let r = j * n..(j + 1) * n;
-                    for (((z, &hv), &uv), &wk) in zb[r.clone()]
-                        .iter_mut()
-                        .zip(&h[r.clone()])
-                        .zip(&ub[r])
-                        .zip(w)
-                    {
-                        *z = act.second_derivative(hv) * wk * uv;
-                    }
+                    vectorized(|| {
+                        map3_body(
+                            &mut zb[r.clone()],
+                            &h[r.clone()],
+                            &ub[r.clone()],
+                            w,
+                            |hv, uv, wk| act.second_derivative(hv) * wk * uv,
+                        )
+                    });
                 }
             }
         }
