@@ -1,0 +1,110 @@
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::Context;
+use clap::Args;
+
+use crate::config::load_toml_with_overrides;
+use crate::train::{CONFIG_FILE, RunOptions, TrainConfig, train};
+
+/// The config `gaitforge train` uses without `--config`.
+pub const DEFAULT_TRAIN_CONFIG: &str = "configs/hexapod_stage1.toml";
+
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Training config (TOML). Default: the hexapod's stage 1, sized for a 2-core machine.
+    #[arg(long, value_name = "PATH.toml")]
+    pub config: Option<PathBuf>,
+    /// Override a config key, e.g. `--set iterations=50 --set env.num_envs=256`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Run folder for checkpoints, metrics.csv and the resolved config (default:
+    /// runs/<config name>, numbered if it exists).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Continue the run in DIR from its checkpoint and config (plus any --set).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "out"])]
+    pub resume: Option<PathBuf>,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
+    let (config_path, out_dir, resume) = match &args.resume {
+        Some(dir) => (dir.join(CONFIG_FILE), dir.clone(), true),
+        None => {
+            let path = args
+                .config
+                .clone()
+                .unwrap_or_else(|| shipped(DEFAULT_TRAIN_CONFIG));
+            let out = args.out.clone().unwrap_or_else(|| fresh_run_dir(&path));
+            (path, out, false)
+        }
+    };
+    let cfg: TrainConfig = load_toml_with_overrides(&config_path, &args.overrides)?;
+    // Ctrl-C: finish the current step, write a checkpoint, exit cleanly. Installing fails only
+    // if a handler exists already (a second run in one process): keep the first.
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping: writing a checkpoint (Ctrl-C again to quit at once)");
+    });
+    eprintln!(
+        "training {} for {} iterations ({} envs x {} steps) into {}",
+        cfg.robot,
+        cfg.iterations,
+        cfg.env.num_envs,
+        cfg.ppo.num_steps_per_env,
+        out_dir.display()
+    );
+    let opts = RunOptions {
+        resume,
+        progress: !args.quiet,
+    };
+    let outcome = train(&cfg, &out_dir, &opts, &STOP)
+        .with_context(|| format!("training with {}", config_path.display()))?;
+    eprintln!(
+        "{} after {} iterations, {} policy steps in {:.0} s; checkpoint {}",
+        if outcome.interrupted { "stopped" } else { "done" },
+        outcome.iterations,
+        outcome.policy_steps,
+        outcome.wall_seconds,
+        outcome.checkpoint.display()
+    );
+    Ok(if outcome.interrupted {
+        ExitCode::from(130)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// A path relative to the current folder, else to the source tree (so a clone works from
+/// anywhere).
+fn shipped(relative: &str) -> PathBuf {
+    let local = PathBuf::from(relative);
+    if local.exists() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+    }
+}
+
+fn fresh_run_dir(config: &Path) -> PathBuf {
+    let stem = config
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("run");
+    let base = PathBuf::from("runs").join(stem);
+    if !base.exists() {
+        return base;
+    }
+    (2..)
+        .map(|i| PathBuf::from("runs").join(format!("{stem}-{i}")))
+        .find(|p| !p.exists())
+        .expect("some numbered folder is free")
+}
