@@ -6,11 +6,14 @@
 #![deny(unsafe_code)]
 
 pub mod bench;
+pub mod checkpoint;
 pub mod cli;
 pub mod config;
 pub mod control;
 pub mod env;
 pub mod math;
 pub mod mj;
+pub mod nn;
+pub mod rl;
 pub mod robot;
 pub mod terrain;
