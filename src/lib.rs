@@ -17,3 +17,4 @@ pub mod nn;
 pub mod rl;
 pub mod robot;
 pub mod terrain;
+pub mod train;

@@ -10,6 +10,8 @@ use crate::robot::{Robot, robot_config_path};
 pub enum BenchCommand {
     /// Physics stepping speed.
     Sim(SimArgs),
+    /// One learner update (PPO, AMP or student) against faer's GEMM peak.
+    Learner(super::bench_learner::Args),
 }
 
 #[derive(Debug, Args)]
@@ -42,6 +44,10 @@ pub struct SimArgs {
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
+        BenchCommand::Learner(args) => {
+            super::bench_learner::run(args)?;
+            Ok(ExitCode::SUCCESS)
+        }
         BenchCommand::Sim(args) => {
             let path = robot_config_path(&args.robot);
             let report = if args.raw {

@@ -1,9 +1,10 @@
 //! Command-line interface: argument parsing and the verbs' glue. `main.rs` only calls [`run`].
 
 mod bench;
-pub mod bench_learner;
+mod bench_learner;
 mod robots;
 mod terrain;
+mod train;
 
 use std::process::ExitCode;
 
@@ -26,6 +27,8 @@ pub enum Command {
     Bench(bench::BenchCommand),
     /// Generate a terrain preset: summary, shaded PNG, MuJoCo ray-cast check.
     Terrain(terrain::TerrainArgs),
+    /// Train a policy (default: the hexapod's stage 1 on flat ground).
+    Train(train::TrainArgs),
 }
 
 /// Runs one parsed command line.
@@ -34,5 +37,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Robots(args) => robots::run(args),
         Command::Bench(cmd) => bench::run(cmd),
         Command::Terrain(args) => terrain::run(args),
+        Command::Train(args) => train::run(args),
     }
 }

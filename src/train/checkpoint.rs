@@ -61,7 +61,7 @@ pub fn save_training_checkpoint(
         robot: state.robot.clone(),
         critic_layout: state.critic_layout.clone(),
         adam_steps: ppo.optimizer().steps(),
-        learning_rate: ppo.learning_rate(),
+        learning_rate: ppo.learning_rate,
     })
     .expect("plain data serializes");
     checkpoint::save(path, &stores, &meta)
@@ -85,7 +85,7 @@ pub fn load_training_checkpoint(
     })?;
     ppo.optimizer_mut()
         .set_state(m.values(), v.values(), extra.adam_steps);
-    ppo.set_learning_rate(extra.learning_rate);
+    ppo.learning_rate = extra.learning_rate;
     Ok(state)
 }
 
