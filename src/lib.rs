@@ -11,5 +11,6 @@ pub mod control;
 pub mod env;
 pub mod math;
 pub mod mj;
+pub mod plot;
 pub mod robot;
 pub mod terrain;

@@ -8,7 +8,6 @@ mod check;
 mod config;
 mod curriculum;
 mod error;
-mod font;
 mod generate;
 mod grid;
 mod ground;

@@ -1,10 +1,9 @@
 //! A shaded height map of the grid as a PNG, with type and level labels, for people.
 
-use std::io::BufWriter;
 use std::path::Path;
 
-use super::font::{draw_text, text_height, text_width};
 use super::{HeightGrid, TerrainError, TerrainType};
+use crate::plot::{Canvas, PlotError, text_height, text_width};
 
 /// PNG options.
 #[derive(Debug, Clone)]
@@ -13,54 +12,6 @@ pub struct PngOptions {
     pub metres_per_pixel: f64,
     /// Title line at the top.
     pub title: String,
-}
-
-struct Image {
-    w: usize,
-    h: usize,
-    rgb: Vec<u8>,
-}
-
-impl Image {
-    fn new(w: usize, h: usize, fill: [u8; 3]) -> Image {
-        Image {
-            w,
-            h,
-            rgb: fill.iter().copied().cycle().take(w * h * 3).collect(),
-        }
-    }
-    fn set(&mut self, x: usize, y: usize, c: [u8; 3]) {
-        if x < self.w && y < self.h {
-            let i = 3 * (y * self.w + x);
-            self.rgb[i..i + 3].copy_from_slice(&c);
-        }
-    }
-    fn blend(&mut self, x: usize, y: usize, c: [u8; 3], alpha: f64) {
-        if x < self.w && y < self.h {
-            let i = 3 * (y * self.w + x);
-            for (k, &ck) in c.iter().enumerate() {
-                let v = self.rgb[i + k] as f64 * (1.0 - alpha) + ck as f64 * alpha;
-                self.rgb[i + k] = v.round() as u8;
-            }
-        }
-    }
-    fn text(&mut self, s: &str, x: usize, y: usize, scale: usize, c: [u8; 3]) {
-        let mut pts = Vec::new();
-        draw_text(s, x, y, scale, |px, py| pts.push((px, py)));
-        for (px, py) in pts {
-            self.set(px, py, c);
-        }
-    }
-    /// Text on a translucent dark box.
-    fn label(&mut self, s: &str, x: usize, y: usize, scale: usize) {
-        let (w, h) = (text_width(s, scale), text_height(scale));
-        for py in y.saturating_sub(3)..y + h + 3 {
-            for px in x.saturating_sub(3)..x + w + 3 {
-                self.blend(px, py, [0, 0, 0], 0.55);
-            }
-        }
-        self.text(s, x, y, scale, [255, 255, 255]);
-    }
 }
 
 /// Elevation colours, low to high.
@@ -147,7 +98,7 @@ pub fn render_png(
     let bar_w = mw.min(400);
     let w = (left + mw + right).max(left + bar_w + 30 + text_width(&px_t, scale) + right);
     let ih = top + mh + bottom;
-    let mut img = Image::new(w, ih, [28, 28, 32]);
+    let mut img = Canvas::new(w, ih, [28, 28, 32]);
 
     // Shaded relief: Lambert light from the upper left of the image (-x, +y), 45 degrees up.
     let light = {
@@ -257,18 +208,8 @@ pub fn render_png(
     );
     img.text(&px_t, left + bar_w + 30, bar_y + 2, scale, [230, 230, 230]);
 
-    let fail = |reason: String| TerrainError::Image {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let file = std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
-    let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, ih as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut writer = enc.write_header().map_err(|e| fail(e.to_string()))?;
-    writer
-        .write_image_data(&img.rgb)
-        .map_err(|e| fail(e.to_string()))?;
-    writer.finish().map_err(|e| fail(e.to_string()))?;
+    img.write_png(path).map_err(|e| match e {
+        PlotError::Write { path, reason } => TerrainError::Image { path, reason },
+    })?;
     Ok((w, ih))
 }
