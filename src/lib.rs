@@ -9,6 +9,7 @@ pub mod bench;
 pub mod cli;
 pub mod control;
 pub mod env;
+pub mod eval;
 pub mod log;
 pub mod math;
 pub mod mj;

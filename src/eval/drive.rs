@@ -1,0 +1,103 @@
+//! Driving env 0 of a [`VecEnv`] with a [`Policy`] under commands chosen step by step: the
+//! shared loop of recording, playing and evaluating.
+
+use crate::env::{EnvConfig, ObsBlock, VecEnv};
+use crate::policy::Policy;
+
+/// The env settings for recording, playing and evaluating, from the config a policy was
+/// trained with (same observations, rewards and robot): one env, no domain randomization, no
+/// pushes, no observation noise, no heading mode, commands never resampled (the driver sets
+/// them), episodes that never time out in practice.
+pub fn evaluation_config(train: &EnvConfig) -> EnvConfig {
+    let mut c = train.clone();
+    c.num_envs = 1;
+    c.randomization.enabled = false;
+    c.randomization.push_interval_s = 0.0;
+    c.obs.noise = false;
+    c.commands.heading_command = false;
+    c.commands.resampling_time_s = 1.0e7;
+    c.episode_length_s = 1.0e6;
+    c
+}
+
+/// What one driven step did to env 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StepOutcome {
+    /// The episode ended and the env was reset.
+    pub done: bool,
+    /// It ended by a fall (a termination or a physics blow-up), not a timeout.
+    pub fell: bool,
+}
+
+/// Steps env 0 with a policy; other envs (if any) get zero actions.
+pub struct Driver<'a> {
+    pub env: &'a mut VecEnv,
+    pub policy: &'a mut dyn Policy,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    /// Where the command block sits in the actor observation, if it has one.
+    commands_at: Option<usize>,
+    /// Falls (episode ends other than timeouts) so far.
+    pub falls: u32,
+    /// Episode ends of any kind so far.
+    pub resets: u32,
+    /// Policy steps so far.
+    pub steps: u64,
+}
+
+impl<'a> Driver<'a> {
+    /// Starts driving: resets every env and the policy so runs are reproducible.
+    pub fn new(env: &'a mut VecEnv, policy: &'a mut dyn Policy) -> Driver<'a> {
+        env.reset_all();
+        policy.reset();
+        let commands_at = env
+            .actor_layout
+            .blocks
+            .iter()
+            .find(|b| b.block == ObsBlock::Commands)
+            .map(|b| b.offset);
+        let n = env.num_envs() * env.num_actions();
+        Driver {
+            obs: vec![0.0; env.actor_layout.size],
+            actions: vec![0.0; n],
+            commands_at,
+            env,
+            policy,
+            falls: 0,
+            resets: 0,
+            steps: 0,
+        }
+    }
+
+    /// One policy step under `command` (vx, vy, yaw rate). The command is set before the
+    /// policy acts and written into the observation it sees (the env computed that
+    /// observation with the previous command), so the policy never lags a command change.
+    pub fn step(&mut self, command: [f64; 3]) -> StepOutcome {
+        self.env.set_command(0, command);
+        let size = self.env.actor_layout.size;
+        self.obs.copy_from_slice(&self.env.buffers.actor_obs[..size]);
+        if let Some(at) = self.commands_at {
+            let o = &self.env.config().obs;
+            let scaled = [
+                command[0] * o.lin_vel_scale,
+                command[1] * o.lin_vel_scale,
+                command[2] * o.ang_vel_scale,
+            ];
+            for (k, v) in scaled.iter().enumerate() {
+                self.obs[at + k] = v.clamp(-o.clip, o.clip) as f32;
+            }
+        }
+        let na = self.env.num_actions();
+        self.policy.act(&self.obs, &mut self.actions[..na]);
+        self.env.step(&self.actions);
+        self.steps += 1;
+        let done = self.env.buffers.dones[0];
+        let fell = done && !self.env.buffers.timeouts[0];
+        if done {
+            self.resets += 1;
+            self.falls += fell as u32;
+            self.policy.reset();
+        }
+        StepOutcome { done, fell }
+    }
+}
