@@ -13,7 +13,7 @@ pub mod eval;
 pub mod log;
 pub mod math;
 pub mod mj;
-pub mod policy;
 pub mod plot;
+pub mod policy;
 pub mod robot;
 pub mod terrain;

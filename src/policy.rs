@@ -129,9 +129,7 @@ fn lift_directions(robot: &Robot) -> Vec<Vec<(usize, f64)>> {
         let norm2: f64 = grad.iter().map(|(_, g)| g * g).sum();
         let scale = robot.config.action_scale;
         out.push(if norm2 > 1e-12 {
-            grad.iter()
-                .map(|&(j, g)| (j, g / norm2 / scale))
-                .collect()
+            grad.iter().map(|&(j, g)| (j, g / norm2 / scale)).collect()
         } else {
             Vec::new()
         });
@@ -189,7 +187,11 @@ mod tests {
         for (foot, dirs) in p.lift_dirs.iter().enumerate() {
             // Three joints per leg, consecutive in action order.
             let joints: Vec<usize> = dirs.iter().map(|d| d.0).collect();
-            assert_eq!(joints, vec![3 * foot, 3 * foot + 1, 3 * foot + 2], "foot {foot}");
+            assert_eq!(
+                joints,
+                vec![3 * foot, 3 * foot + 1, 3 * foot + 2],
+                "foot {foot}"
+            );
         }
         // The lift direction really raises the foot by about the asked height.
         let mut data = Data::new(&robot.model);

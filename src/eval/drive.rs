@@ -75,7 +75,8 @@ impl<'a> Driver<'a> {
     pub fn step(&mut self, command: [f64; 3]) -> StepOutcome {
         self.env.set_command(0, command);
         let size = self.env.actor_layout.size;
-        self.obs.copy_from_slice(&self.env.buffers.actor_obs[..size]);
+        self.obs
+            .copy_from_slice(&self.env.buffers.actor_obs[..size]);
         if let Some(at) = self.commands_at {
             let o = &self.env.config().obs;
             let scaled = [

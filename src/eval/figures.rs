@@ -58,6 +58,23 @@ fn segments(c: &mut Canvas, a: &Axes, trace: &GaitTrace, names: bool) {
     }
 }
 
+/// Draws the title (first line large, further lines small); returns the height used.
+fn title_block(c: &mut Canvas, title: &str) -> usize {
+    let mut y = 12;
+    for (i, line) in title.lines().enumerate() {
+        let scale = if i == 0 { 2 } else { 1 };
+        c.text(&line.to_uppercase(), 16, y, scale, INK);
+        y += text_height(scale) + 6;
+    }
+    y
+}
+
+/// A foot's display name: upper case, without a `_foot` suffix.
+fn foot_label(name: &str) -> String {
+    let upper = name.to_uppercase();
+    upper.strip_suffix("_FOOT").unwrap_or(&upper).to_string()
+}
+
 fn falls(c: &mut Canvas, a: &Axes, trace: &GaitTrace) {
     for &k in &trace.falls {
         let x = a.px((k + 1) as f64 * trace.dt).round() as usize;
@@ -109,8 +126,7 @@ fn stance_panel(
         if i > 0 {
             c.dashed_hline(a.left + 1, a.right() - 1, y0.round() as usize, 2, 3, FAINT);
         }
-        let name = trace.feet.get(i).map_or(String::new(), |n| n.to_uppercase());
-        let name = name.trim_end_matches("_FOOT").to_string();
+        let name = trace.feet.get(i).map_or(String::new(), |n| foot_label(n));
         let cy = (y0 + row_h / 2.0).round() as usize;
         c.text_right(
             &name,
@@ -130,7 +146,9 @@ fn stance_panel(
 
 /// The gait diagram: the whole evaluation (segments named, discarded starts greyed, falls in
 /// red) and below it a close-up of two seconds of the first measured window. Stance is dark,
-/// coloured by gait group; one row per foot, labelled with its name. Returns the image size.
+/// coloured by gait group; one row per foot, labelled with its name. `group_names` label the
+/// groups in the legend (may be empty); `title` may hold several lines (the first is large).
+/// Returns the image size.
 pub fn gait_diagram_png(
     trace: &GaitTrace,
     groups: &[Vec<usize>],
@@ -142,13 +160,13 @@ pub fn gait_diagram_png(
     let left = 90;
     let plot_w = 1080;
     let row_h = 26;
-    let top = 56;
+    let top = 36 + 12 * title.lines().count();
     let panel_h = feet * row_h;
     let gap = 70;
     let w = left + plot_w + 30;
-    let h = top + 2 * panel_h + gap + 90;
+    let h = top + 2 * panel_h + gap + 76;
     let mut c = Canvas::new(w, h, PAPER);
-    c.text(&title.to_uppercase(), 16, 12, 2, INK);
+    title_block(&mut c, title);
     let t_end = trace.time.last().copied().unwrap_or(1.0).max(trace.dt);
     let full = Axes {
         left,
@@ -186,11 +204,18 @@ pub fn gait_diagram_png(
     let ly = ly + 16;
     c.text("STANCE (DARK):", x, ly, 1, INK);
     x += text_width("STANCE (DARK):", 1) + 10;
-    for (g, name) in group_names.iter().enumerate() {
+    for (g, members) in groups.iter().enumerate() {
         let colour = GROUP_INK[g.min(GROUP_INK.len() - 1)];
         c.fill_rect(x, ly, 14, 7, colour);
         x += 20;
-        let text = name.to_uppercase();
+        let feet: Vec<String> = members
+            .iter()
+            .map(|&i| trace.feet.get(i).map_or(String::new(), |n| foot_label(n)))
+            .collect();
+        let text = match group_names.get(g) {
+            Some(name) => format!("{} ({})", name.to_uppercase(), feet.join(" ")),
+            None => feet.join(" "),
+        };
         c.text(&text, x, ly, 1, colour);
         x += text_width(&text, 1) + 18;
     }
@@ -206,7 +231,7 @@ pub fn gait_diagram_png(
     Ok((w, h))
 }
 
-/// Velocity tracking: commanded (black staircase) versus measured (blue) vx, vy and yaw rate
+/// Velocity tracking: commanded (thin black staircase) versus measured (blue) vx, vy and yaw rate
 /// over the whole evaluation, one panel each, segments named and discarded starts greyed.
 pub fn velocity_tracking_png(
     trace: &GaitTrace,
@@ -217,11 +242,11 @@ pub fn velocity_tracking_png(
     let plot_w = 1080;
     let panel_h = 150;
     let gap = 46;
-    let top = 66;
+    let top = 46 + 12 * title.lines().count();
     let w = left + plot_w + 30;
-    let h = top + 3 * panel_h + 2 * gap + 70;
+    let h = top + 3 * panel_h + 2 * gap + 74;
     let mut c = Canvas::new(w, h, PAPER);
-    c.text(&title.to_uppercase(), 16, 12, 2, INK);
+    title_block(&mut c, title);
     let t_end = trace.time.last().copied().unwrap_or(1.0).max(trace.dt);
     let names = ["VX [M/S]", "VY [M/S]", "YAW RATE [RAD/S]"];
     for (k, name) in names.iter().enumerate() {
@@ -251,7 +276,7 @@ pub fn velocity_tracking_png(
         // Sample k holds over [k dt, (k + 1) dt]; draw at the end of the step.
         let xs: Vec<f64> = trace.time.clone();
         a.polyline(&mut c, &xs, &meas, 2, MEASURED);
-        a.steps(&mut c, &xs, &cmd, 2, COMMAND);
+        a.steps(&mut c, &xs, &cmd, 1, COMMAND);
         falls(&mut c, &a, trace);
         c.text(name, a.left + 6, a.top + 6, 1, INK);
         // Frame on top.
@@ -260,11 +285,11 @@ pub fn velocity_tracking_png(
         c.vline(a.left, a.top, a.bottom(), INK);
         c.vline(a.right(), a.top, a.bottom(), INK);
     }
-    let ly = top + 3 * panel_h + 2 * gap - gap + 30;
+    let ly = top + 3 * panel_h + 2 * gap + 30;
     c.text_centred("TIME [S]", left + plot_w / 2, ly, 1, INK);
     let ly = ly + 16;
     let mut x = left;
-    c.fill_rect(x, ly + 2, 18, 3, COMMAND);
+    c.fill_rect(x, ly + 3, 18, 1, COMMAND);
     c.text("COMMAND", x + 24, ly, 1, INK);
     x += 24 + text_width("COMMAND", 1) + 20;
     c.fill_rect(x, ly + 2, 18, 3, MEASURED);

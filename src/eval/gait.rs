@@ -192,7 +192,11 @@ pub struct GaitMetrics {
 /// Metrics pooled over `windows` (each `[feet][samples]`, raw contact flags): duty factors over
 /// all samples, phase samples from every window (phases are computed inside each window, so
 /// a gap between windows never counts as a stride). `debounce_run` as in [`debounce`].
-pub fn gait_metrics(windows: &[Vec<Vec<bool>>], groups: &[Vec<usize>], debounce_run: usize) -> GaitMetrics {
+pub fn gait_metrics(
+    windows: &[Vec<Vec<bool>>],
+    groups: &[Vec<usize>],
+    debounce_run: usize,
+) -> GaitMetrics {
     let feet = windows.first().map_or(0, Vec::len);
     let mut on = vec![0usize; feet];
     let mut total = 0usize;
@@ -218,7 +222,13 @@ pub fn gait_metrics(windows: &[Vec<Vec<bool>>], groups: &[Vec<usize>], debounce_
     }
     let duty_factor = on
         .iter()
-        .map(|&n| if total == 0 { 0.0 } else { n as f64 / total as f64 })
+        .map(|&n| {
+            if total == 0 {
+                0.0
+            } else {
+                n as f64 / total as f64
+            }
+        })
         .collect();
     let stats: Vec<Option<(f64, f64)>> = samples.iter().map(|s| circular_mean(s)).collect();
     let phase: Vec<Option<f64>> = stats.iter().map(|s| s.map(|(m, _)| m)).collect();
@@ -290,7 +300,10 @@ mod tests {
             assert!((d - 0.5).abs() < 1e-9, "{d}");
         }
         for (i, p) in m.phase.iter().enumerate() {
-            assert!(circular_distance(p.unwrap(), TRIPOD[i]) < 1e-9, "foot {i}: {p:?}");
+            assert!(
+                circular_distance(p.unwrap(), TRIPOD[i]) < 1e-9,
+                "foot {i}: {p:?}"
+            );
         }
         assert!(m.phase_concentration.iter().all(|r| r.unwrap() > 0.999));
         assert!(m.group_phase_spread.unwrap() < 1e-9);
@@ -309,8 +322,16 @@ mod tests {
         for d in &m.duty_factor {
             assert!((d - 0.6).abs() < 0.02, "{d}");
         }
-        assert!(m.group_phase_spread.unwrap() < 0.03, "{:?}", m.group_phase_spread);
-        assert!((m.group_offset.unwrap() - 0.5).abs() < 0.03, "{:?}", m.group_offset);
+        assert!(
+            m.group_phase_spread.unwrap() < 0.03,
+            "{:?}",
+            m.group_phase_spread
+        );
+        assert!(
+            (m.group_offset.unwrap() - 0.5).abs() < 0.03,
+            "{:?}",
+            m.group_offset
+        );
     }
 
     #[test]
@@ -333,7 +354,10 @@ mod tests {
         let c = clock_gait(&offsets, 30.0, 0.8, 300);
         let m = gait_metrics(&[c], &tripod_groups(), 2);
         // Group {0, 4, 2}: phases 0, 4/6, 2/6 -> pairwise distances 1/3.
-        assert!((m.group_phase_spread.unwrap() - 1.0 / 3.0).abs() < 0.04, "{m:?}");
+        assert!(
+            (m.group_phase_spread.unwrap() - 1.0 / 3.0).abs() < 0.04,
+            "{m:?}"
+        );
     }
 
     #[test]
@@ -398,7 +422,10 @@ mod tests {
         );
         // Runs at the ends are kept: the series may start or end mid-stance.
         assert_eq!(debounce(&[true, false, false], 2), vec![true, false, false]);
-        assert_eq!(touchdowns(&[true, false, true, true, false, true]), vec![2, 5]);
+        assert_eq!(
+            touchdowns(&[true, false, true, true, false, true]),
+            vec![2, 5]
+        );
         let (lin, yaw) = tracking_rms(&[[0.5, 0.0, 0.0]; 2], &[[0.2, 0.4, 0.1], [0.5, 0.0, -0.1]]);
         assert!((lin - (0.125f64).sqrt()).abs() < 1e-12);
         assert!((yaw - 0.1).abs() < 1e-12);

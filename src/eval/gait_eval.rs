@@ -124,6 +124,29 @@ pub struct GaitReport {
     pub trace: GaitTrace,
 }
 
+impl GaitReport {
+    /// One line of the headline numbers, for figure titles and logs.
+    pub fn summary_line(&self) -> String {
+        let opt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.2}"));
+        let (lo, hi) = self
+            .duty_factor
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
+                (l.min(d), h.max(d))
+            });
+        format!(
+            "group phase spread {}, group offset {}, duty {lo:.2}-{hi:.2}, stride {} s, \
+             lin vel rms {:.3} m/s, yaw rate rms {:.3} rad/s, falls {}",
+            opt(self.group_phase_spread),
+            opt(self.group_offset),
+            opt(self.stride_period_s),
+            self.lin_vel_rms_error,
+            self.yaw_rate_rms_error,
+            self.falls
+        )
+    }
+}
+
 fn mean3(v: &[[f64; 3]]) -> [f64; 3] {
     let n = v.len().max(1) as f64;
     let mut m = [0.0; 3];
@@ -185,11 +208,8 @@ pub fn eval_gait(env: &mut VecEnv, policy: &mut dyn Policy, cfg: &GaitEvalConfig
         let (m0, end) = (start + skip, trace.time.len());
         trace.segments.push((c.name.clone(), start, m0, end));
         let window: Vec<Vec<bool>> = trace.contact.iter().map(|f| f[m0..end].to_vec()).collect();
-        let m: GaitMetrics = gait_metrics(
-            std::slice::from_ref(&window),
-            &groups,
-            cfg.debounce_steps,
-        );
+        let m: GaitMetrics =
+            gait_metrics(std::slice::from_ref(&window), &groups, cfg.debounce_steps);
         let (lin, yaw) = tracking_rms(&trace.command[m0..end], &trace.measured[m0..end]);
         segments.push(SegmentReport {
             name: c.name.clone(),

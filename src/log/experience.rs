@@ -175,8 +175,7 @@ pub fn write_experience(
                 meta.layout.len()
             )));
         }
-        if !f.amp_state.iter().all(|v| v.is_finite()) || !f.command.iter().all(|v| v.is_finite())
-        {
+        if !f.amp_state.iter().all(|v| v.is_finite()) || !f.command.iter().all(|v| v.is_finite()) {
             return Err(bad("non-finite value".into()));
         }
     }
@@ -229,10 +228,7 @@ pub fn read_experience(path: &Path) -> Result<Experience, DatasetError> {
         key: key.into(),
         reason,
     };
-    let get = |key: &str| {
-        md.get(key)
-            .ok_or_else(|| key_error(key, "missing".into()))
-    };
+    let get = |key: &str| md.get(key).ok_or_else(|| key_error(key, "missing".into()));
     let version = get("format_version")?;
     if version.trim() != EXPERIENCE_FORMAT_VERSION.to_string() {
         return Err(DatasetError::Version {
@@ -294,8 +290,7 @@ pub fn read_experience(path: &Path) -> Result<Experience, DatasetError> {
             index,
             reason,
         };
-        if m.schema_name.as_deref() != Some(EXPERIENCE_SCHEMA_NAME)
-            || m.message_encoding != "json"
+        if m.schema_name.as_deref() != Some(EXPERIENCE_SCHEMA_NAME) || m.message_encoding != "json"
         {
             return Err(DatasetError::Foreign {
                 path: path.to_path_buf(),
@@ -474,7 +469,10 @@ mod tests {
         let err = read_experience(&path).unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, DatasetError::Foreign { .. }), "{msg}");
-        assert!(msg.contains("foreign.mcap") && msg.contains("/imu (sensor.Imu)"), "{msg}");
+        assert!(
+            msg.contains("foreign.mcap") && msg.contains("/imu (sensor.Imu)"),
+            "{msg}"
+        );
         // Our metadata but a different schema on our topic.
         let path = tmp("hijacked.mcap");
         let (meta, frames) = sample();
@@ -495,12 +493,19 @@ mod tests {
     /// Rewrites a written dataset with one metadata entry changed.
     fn with_metadata(path: &Path, key: &str, value: &str) {
         let contents = read_mcap(path).unwrap();
-        let mut md = contents.metadata_named(EXPERIENCE_METADATA_NAME).unwrap().clone();
+        let mut md = contents
+            .metadata_named(EXPERIENCE_METADATA_NAME)
+            .unwrap()
+            .clone();
         md.insert(key.into(), value.into());
         let mut w = JsonMcapWriter::create(path).unwrap();
         w.metadata(EXPERIENCE_METADATA_NAME, md).unwrap();
         let ch = w
-            .channel(EXPERIENCE_TOPIC, EXPERIENCE_SCHEMA_NAME, EXPERIENCE_FRAME_SCHEMA)
+            .channel(
+                EXPERIENCE_TOPIC,
+                EXPERIENCE_SCHEMA_NAME,
+                EXPERIENCE_FRAME_SCHEMA,
+            )
             .unwrap();
         for m in &contents.messages {
             let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
@@ -530,10 +535,13 @@ mod tests {
         // A dataset of another robot's layout, checked against the env's.
         let path = tmp("other_robot.mcap");
         write_experience(&path, &meta, &frames).unwrap();
-        let err = read_experience_for(&path, &["q[a]", "q[c]", "qdot[a]", "qdot[b]", "x"])
-            .unwrap_err();
+        let err =
+            read_experience_for(&path, &["q[a]", "q[c]", "qdot[a]", "qdot[b]", "x"]).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("other_robot.mcap") && msg.contains("slot 1"), "{msg}");
+        assert!(
+            msg.contains("other_robot.mcap") && msg.contains("slot 1"),
+            "{msg}"
+        );
         let err = read_experience_for(&path, &["q[a]"]).unwrap_err();
         assert!(err.to_string().contains("5 AMP slots"), "{err}");
 

@@ -36,12 +36,13 @@ impl JsonMcapWriter {
             .compression(Some(mcap::Compression::Zstd))
             .compression_threads(0)
             .library(concat!("gaitforge ", env!("CARGO_PKG_VERSION")));
-        let writer = options
-            .create(BufWriter::new(file))
-            .map_err(|source| DatasetError::Write {
-                path: path.to_path_buf(),
-                source,
-            })?;
+        let writer =
+            options
+                .create(BufWriter::new(file))
+                .map_err(|source| DatasetError::Write {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
         Ok(JsonMcapWriter {
             path: path.to_path_buf(),
             tmp,
@@ -51,7 +52,9 @@ impl JsonMcapWriter {
     }
 
     fn inner(&mut self) -> &mut mcap::Writer<BufWriter<File>> {
-        self.writer.as_mut().expect("JsonMcapWriter used after finish")
+        self.writer
+            .as_mut()
+            .expect("JsonMcapWriter used after finish")
     }
 
     fn fail(&self, source: mcap::McapError) -> DatasetError {
@@ -164,7 +167,10 @@ pub struct McapContents {
 impl McapContents {
     /// The first metadata record called `name`.
     pub fn metadata_named(&self, name: &str) -> Option<&BTreeMap<String, String>> {
-        self.metadata.iter().find(|(n, _)| n == name).map(|(_, m)| m)
+        self.metadata
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, m)| m)
     }
 
     /// Message count per topic.

@@ -132,7 +132,10 @@ pub fn foot_contacts_schema() -> String {
                 described("boolean", "Ground force above the contact threshold"),
             ),
             ("force", VEC3_SCHEMA.into()),
-            ("force_norm", described("number", "Ground force magnitude, N")),
+            (
+                "force_norm",
+                described("number", "Ground force magnitude, N"),
+            ),
             ("position", VEC3_SCHEMA.into()),
         ],
     );
@@ -385,7 +388,11 @@ impl RolloutWriter {
     /// the metadata's joints and feet.
     pub fn write(&mut self, f: &RolloutFrame) -> Result<(), DatasetError> {
         assert_eq!(f.q.len(), self.meta.joints.len(), "one q per joint");
-        assert_eq!(f.contact.len(), self.meta.feet.len(), "one contact per foot");
+        assert_eq!(
+            f.contact.len(),
+            self.meta.feet.len(),
+            "one contact per foot"
+        );
         let ns = seconds_to_ns(f.time);
         let [pose, tf, joints, feet, vel] = self.channels;
         self.w.write(

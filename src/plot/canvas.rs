@@ -142,7 +142,13 @@ impl Canvas {
     /// Text centred on (x, y).
     pub fn text_centred(&mut self, s: &str, x: usize, y: usize, scale: usize, c: Rgb) {
         let (w, h) = (text_width(s, scale), text_height(scale));
-        self.text(s, x.saturating_sub(w / 2), y.saturating_sub(h / 2), scale, c);
+        self.text(
+            s,
+            x.saturating_sub(w / 2),
+            y.saturating_sub(h / 2),
+            scale,
+            c,
+        );
     }
 
     /// White text on a translucent dark box, top-left corner at (x, y).

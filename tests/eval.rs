@@ -1,0 +1,211 @@
+//! Evaluation drivers on real physics: the experience recorder, `play`'s rollout log, the gait
+//! evaluation and its figures, with fixed policies (standing still, open-loop marching).
+
+use std::path::{Path, PathBuf};
+
+use gaitforge::env::{EnvConfig, VecEnv};
+use gaitforge::eval::{
+    EXPERIENCE_SEQUENCE, GaitEvalConfig, PlayConfig, RecordConfig, eval_gait, evaluation_config,
+    gait_diagram_png, play, record_experience, velocity_tracking_png,
+};
+use gaitforge::log::{ROLLOUT_METADATA_NAME, ROLLOUT_TOPICS, read_experience_for, read_mcap};
+use gaitforge::policy::{MarchPolicy, ZeroPolicy};
+use gaitforge::robot::robot_config_path;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitforge-eval-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn eval_env(robot: &str) -> VecEnv {
+    let cfg = evaluation_config(&EnvConfig::default());
+    VecEnv::new(&robot_config_path(robot), None, cfg, 1).unwrap_or_else(|e| panic!("{robot}: {e}"))
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    (info.width, info.height)
+}
+
+/// A short evaluation: each command 2 s, the first 0.5 s discarded.
+fn quick_eval() -> GaitEvalConfig {
+    let mut cfg = GaitEvalConfig::default();
+    for c in &mut cfg.commands {
+        c.seconds = 2.0;
+    }
+    cfg.discard_s = 0.5;
+    cfg
+}
+
+#[test]
+fn recorder_drives_the_paper_sequence_and_the_dataset_round_trips() {
+    let mut env = eval_env("hexapod");
+    let cfg = RecordConfig {
+        policy_name: "zero".into(),
+        ..RecordConfig::default()
+    };
+    let exp = record_experience(&mut env, &mut ZeroPolicy, &cfg);
+    assert_eq!(exp.frames.len(), 480, "9.6 s at 50 Hz");
+    assert_eq!(exp.dim(), 42);
+    assert_eq!(exp.meta.resets, 0, "standing still never falls");
+    assert!((exp.meta.dt - 0.02).abs() < 1e-12);
+    // Commands follow the documented sequence, segment by segment.
+    let mut k = 0;
+    for (name, velocity, steps) in EXPERIENCE_SEQUENCE {
+        for _ in 0..steps {
+            assert_eq!(exp.frames[k].command, velocity, "frame {k} ({name})");
+            k += 1;
+        }
+    }
+    // And the env really received them.
+    assert_eq!(env.command(0), [0.0, 0.0, -0.5]);
+    let last = exp.frames.last().unwrap();
+    assert_eq!(last.step, 479);
+    assert!((last.time - 479.0 * 0.02).abs() < 1e-9);
+    // The AMP state is the env's: q of a standing robot is its nominal pose.
+    let q0 = &env.robot().config.nominal_pose;
+    for (q, nominal) in last.amp_state[..18].iter().zip(q0) {
+        assert!((*q as f64 - nominal).abs() < 0.1, "{q} vs {nominal}");
+    }
+    let path = scratch("experience.mcap");
+    gaitforge::log::write_experience(&path, &exp.meta, &exp.frames).unwrap();
+    let names = env.amp_layout.slot_names();
+    let back = read_experience_for(&path, &names).unwrap();
+    assert_eq!(back, exp);
+    // Another robot's env refuses it.
+    let go1 = eval_env("go1");
+    let err = read_experience_for(&path, &go1.amp_layout.slot_names()).unwrap_err();
+    assert!(err.to_string().contains("experience.mcap"), "{err}");
+}
+
+#[test]
+fn play_writes_a_rollout_foxglove_can_open() {
+    let mut env = eval_env("go1");
+    let path = scratch("rollout.mcap");
+    let cfg = PlayConfig {
+        seconds: 1.0,
+        command: [0.3, 0.0, 0.0],
+        policy_name: "zero".into(),
+        ..PlayConfig::default()
+    };
+    let summary = play(&mut env, &mut ZeroPolicy, &cfg, &path).unwrap();
+    assert_eq!(summary.steps, 50);
+    assert_eq!(summary.falls, 0);
+    let contents = read_mcap(&path).unwrap();
+    let counts = contents.topic_counts();
+    assert_eq!(counts.len(), ROLLOUT_TOPICS.len());
+    for topic in ROLLOUT_TOPICS {
+        assert_eq!(
+            counts[topic], 51,
+            "{topic}: the initial state plus one per step"
+        );
+    }
+    let md = contents.metadata_named(ROLLOUT_METADATA_NAME).unwrap();
+    assert_eq!(md["robot"], "go1");
+    assert_eq!(md["frames"], "51");
+    assert_eq!(md["falls"], "0");
+    // Schemas and encodings as Foxglove expects; payloads are JSON objects of that shape.
+    for m in &contents.messages {
+        assert_eq!(m.message_encoding, "json");
+        assert_eq!(m.schema_encoding.as_deref(), Some("jsonschema"));
+    }
+    let pose = contents
+        .messages
+        .iter()
+        .find(|m| m.topic == "/base_pose")
+        .unwrap();
+    assert_eq!(pose.schema_name.as_deref(), Some("foxglove.PoseInFrame"));
+    let v: serde_json::Value = serde_json::from_slice(&pose.data).unwrap();
+    assert_eq!(v["frame_id"], "world");
+    assert!(v["pose"]["orientation"]["w"].as_f64().unwrap() > 0.99);
+    let feet = contents
+        .messages
+        .iter()
+        .rfind(|m| m.topic == "/foot_contacts")
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&feet.data).unwrap();
+    let feet = v["feet"].as_array().unwrap();
+    assert_eq!(feet.len(), 4);
+    assert!(
+        feet.iter().all(|f| f["contact"] == true),
+        "a standing Go1: {feet:?}"
+    );
+    let weight: f64 = feet.iter().map(|f| f["force"]["z"].as_f64().unwrap()).sum();
+    let expected = env.robot().model.total_mass() * 9.81;
+    assert!(
+        (weight - expected).abs() < 0.1 * expected,
+        "{weight} vs {expected}"
+    );
+    let joints = contents
+        .messages
+        .iter()
+        .find(|m| m.topic == "/joint_states")
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&joints.data).unwrap();
+    assert_eq!(v["name"].as_array().unwrap().len(), 12);
+    assert_eq!(v["effort"].as_array().unwrap().len(), 12);
+}
+
+#[test]
+fn standing_still_is_no_gait_but_no_fall_either() {
+    let mut env = eval_env("hexapod");
+    let report = eval_gait(&mut env, &mut ZeroPolicy, &quick_eval());
+    assert_eq!(report.falls, 0);
+    assert_eq!(report.duty_factor, vec![1.0; 6]);
+    assert!(report.phase.iter().all(Option::is_none));
+    assert_eq!(report.group_phase_spread, None);
+    // Standing still under a 0.5 m/s command: the error is about the command.
+    assert!(
+        report.lin_vel_rms_error > 0.2,
+        "{}",
+        report.lin_vel_rms_error
+    );
+    assert_eq!(report.segments.len(), 4);
+    assert!((report.measured_s - 4.0 * 1.5).abs() < 1e-9);
+    let json = serde_json::to_value(&report).unwrap();
+    for key in [
+        "duty_factor",
+        "phase",
+        "group_phase_spread",
+        "group_offset",
+        "lin_vel_rms_error",
+        "yaw_rate_rms_error",
+        "falls",
+    ] {
+        assert!(json.get(key).is_some(), "{key} missing from {json}");
+    }
+    assert!(json["phase"][0].is_null());
+}
+
+#[test]
+fn marching_hexapod_shows_a_tripod_and_the_figures_draw_it() {
+    let mut env = eval_env("hexapod");
+    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05);
+    let report = eval_gait(&mut env, &mut policy, &quick_eval());
+    eprintln!("{}", serde_json::to_string(&report).unwrap());
+    assert_eq!(report.falls, 0);
+    let spread = report.group_phase_spread.expect("the legs step");
+    let offset = report.group_offset.expect("two tripods");
+    assert!(spread <= 0.1, "spread {spread}");
+    assert!((offset - 0.5).abs() <= 0.1, "offset {offset}");
+    for d in &report.duty_factor {
+        assert!((0.3..0.8).contains(d), "duty {d}");
+    }
+    let period = report.stride_period_s.unwrap();
+    assert!((period - 0.5).abs() < 0.05, "the 2 Hz clock: {period}");
+
+    let gait_png = scratch("gait.png");
+    let groups = env.robot().gait_groups.clone();
+    let names = ["tripod a".to_string(), "tripod b".to_string()];
+    let title = format!("hexapod: open-loop march\n{}", report.summary_line());
+    let (w, h) = gait_diagram_png(&report.trace, &groups, &names, &title, &gait_png).unwrap();
+    assert_eq!(png_size(&gait_png), (w as u32, h as u32));
+    let vel_png = scratch("velocity.png");
+    let (w, h) = velocity_tracking_png(&report.trace, &title, &vel_png).unwrap();
+    assert_eq!(png_size(&vel_png), (w as u32, h as u32));
+    eprintln!("figures: {} {}", gait_png.display(), vel_png.display());
+}
