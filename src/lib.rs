@@ -17,3 +17,4 @@ pub mod plot;
 pub mod policy;
 pub mod robot;
 pub mod terrain;
+pub mod verbs;

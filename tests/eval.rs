@@ -209,3 +209,67 @@ fn marching_hexapod_shows_a_tripod_and_the_figures_draw_it() {
     assert_eq!(png_size(&vel_png), (w as u32, h as u32));
     eprintln!("figures: {} {}", gait_png.display(), vel_png.display());
 }
+
+#[test]
+fn falls_are_counted_and_the_policy_is_reset() {
+    use gaitforge::policy::FnPolicy;
+    use std::cell::Cell;
+    // Thrashing every joint to its extremes at 3 Hz topples the hexapod.
+    let resets = Cell::new(0u32);
+    let mut thrash = FnPolicy::new(|step, _obs: &[f32], act: &mut [f32]| {
+        if step == 0 {
+            resets.set(resets.get() + 1);
+        }
+        let phase = (step as f32 * 0.02 * 3.0 * std::f32::consts::TAU).sin();
+        for (j, a) in act.iter_mut().enumerate() {
+            *a = if j % 2 == 0 {
+                8.0 * phase
+            } else {
+                -8.0 * phase
+            };
+        }
+    });
+    let mut env = eval_env("hexapod");
+    let report = eval_gait(&mut env, &mut thrash, &quick_eval());
+    eprintln!("falls {} resets {}", report.falls, resets.get());
+    assert!(report.falls > 0, "{}", report.summary_line());
+    assert_eq!(report.trace.falls.len() as u32, report.falls);
+    let per_segment: u32 = report.segments.iter().map(|s| s.falls).sum();
+    assert_eq!(per_segment, report.falls);
+    assert_eq!(
+        resets.get(),
+        report.falls + 1,
+        "the policy restarts with every episode"
+    );
+    let path = scratch("thrash_gait.png");
+    let groups = env.robot().gait_groups.clone();
+    gait_diagram_png(&report.trace, &groups, &[], "hexapod: thrashing", &path).unwrap();
+    let path = scratch("thrash_velocity.png");
+    velocity_tracking_png(&report.trace, "hexapod: thrashing", &path).unwrap();
+    eprintln!("figures: {}", path.display());
+}
+
+#[test]
+fn marching_go1_trots() {
+    let mut env = eval_env("go1");
+    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05);
+    let report = eval_gait(&mut env, &mut policy, &quick_eval());
+    let path = scratch("go1_gait.png");
+    let groups = env.robot().gait_groups.clone();
+    let title = format!("go1: open-loop march\n{}", report.summary_line());
+    gait_diagram_png(&report.trace, &groups, &[], &title, &path).unwrap();
+    eprintln!("figures: {}", path.display());
+    assert_eq!(report.falls, 0, "{}", report.summary_line());
+    // Open loop, the rear feet land about 0.13 cycles early (the base rocks back as the front
+    // lifts): a rough trot, which the metrics report as such.
+    assert!(
+        report.group_phase_spread.unwrap() <= 0.2,
+        "{}",
+        report.summary_line()
+    );
+    assert!(
+        (report.group_offset.unwrap() - 0.5).abs() <= 0.1,
+        "{}",
+        report.summary_line()
+    );
+}

@@ -297,6 +297,11 @@ pub fn velocity_tracking_png(
     x += 24 + text_width("MEASURED (YAW FRAME)", 1) + 20;
     c.fill_rect(x, ly, 14, 7, DISCARDED);
     c.text("DISCARDED TRANSIENT", x + 20, ly, 1, INK);
+    x += 20 + text_width("DISCARDED TRANSIENT", 1) + 20;
+    if !trace.falls.is_empty() {
+        c.fill_rect(x, ly, 3, 7, FALL);
+        c.text("FALL", x + 8, ly, 1, FALL);
+    }
     c.write_png(path)?;
     Ok((w, h))
 }

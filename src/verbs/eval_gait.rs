@@ -1,0 +1,182 @@
+//! `gaitforge eval gait --policy CKPT [--json]`: the fixed command set, gait metrics, a gait
+//! diagram and a velocity-tracking figure.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+
+use super::PolicySource;
+use crate::env::VecEnv;
+use crate::eval::{
+    GaitEvalConfig, GaitReport, eval_gait, evaluation_config, gait_diagram_png,
+    velocity_tracking_png,
+};
+
+/// `eval` verbs.
+#[derive(Debug, Subcommand)]
+pub enum EvalCommand {
+    /// Gait metrics (duty factor, phases, group spread and offset), velocity tracking and
+    /// falls under forward 0.5 m/s, backward 0.3 m/s, sideways 0.3 m/s and turning 0.5 rad/s;
+    /// writes a gait diagram and a velocity-tracking PNG. The last line is a JSON object.
+    Gait(GaitArgs),
+}
+
+impl EvalCommand {
+    /// The `--policy` argument, for the caller to load.
+    pub fn policy(&self) -> &str {
+        match self {
+            EvalCommand::Gait(a) => &a.policy,
+        }
+    }
+    /// The `--robot` argument (for built-in policies).
+    pub fn robot(&self) -> &str {
+        match self {
+            EvalCommand::Gait(a) => &a.robot,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct GaitArgs {
+    /// Policy checkpoint, or a built-in fixed policy: `zero` (stand still) or `march`
+    /// (open-loop march in place).
+    #[arg(long, value_name = "CKPT")]
+    pub policy: String,
+    /// Robot (name or TOML) for a built-in policy; a checkpoint knows its robot.
+    #[arg(long, default_value = "hexapod")]
+    pub robot: String,
+    /// Folder for gait.png, velocity.png and gait.json.
+    #[arg(long, value_name = "DIR", default_value = "eval")]
+    pub out: PathBuf,
+    /// Seconds each command is held.
+    #[arg(long, default_value_t = 4.0)]
+    pub seconds: f64,
+    /// Seconds at the start of each command not measured (transients).
+    #[arg(long, default_value_t = 1.0)]
+    pub discard_s: f64,
+    /// Foot force above which a foot counts as in contact, N (0 = 2% of the robot's weight).
+    #[arg(long, default_value_t = 0.0)]
+    pub contact_threshold: f64,
+    /// Print only the JSON object (no table).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Files `eval gait` wrote, with its report.
+#[derive(Debug, Clone)]
+pub struct GaitOutcome {
+    pub report: GaitReport,
+    pub gait_png: PathBuf,
+    pub velocity_png: PathBuf,
+    pub json: PathBuf,
+}
+
+pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<GaitOutcome> {
+    let cfg = evaluation_config(&source.env);
+    let mut env = VecEnv::new(&source.robot_config, None, cfg, 1)
+        .with_context(|| format!("building the evaluation env for {}", source.name))?;
+    let mut eval = GaitEvalConfig {
+        discard_s: args.discard_s,
+        contact_threshold_n: args.contact_threshold,
+        ..GaitEvalConfig::default()
+    };
+    for c in &mut eval.commands {
+        c.seconds = args.seconds;
+    }
+    let report = eval_gait(&mut env, source.policy.as_mut(), &eval);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let title = format!(
+        "{} ({} gait) driven by {}\n{}",
+        report.robot,
+        report.gait,
+        source.name,
+        report.summary_line()
+    );
+    let gait_png = args.out.join("gait.png");
+    let group_names: Vec<String> = (0..report.groups.len())
+        .map(|g| format!("{} {}", report.gait, (b'A' + g as u8) as char))
+        .collect();
+    gait_diagram_png(
+        &report.trace,
+        &env.robot().gait_groups,
+        &group_names,
+        &title,
+        &gait_png,
+    )?;
+    let velocity_png = args.out.join("velocity.png");
+    velocity_tracking_png(&report.trace, &title, &velocity_png)?;
+    let json = args.out.join("gait.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&report)? + "\n")
+        .with_context(|| format!("writing {}", json.display()))?;
+    Ok(GaitOutcome {
+        report,
+        gait_png,
+        velocity_png,
+        json,
+    })
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or("-".into(), |x| format!("{x:.3}"))
+}
+
+/// Runs `eval gait`; the last line printed is the report as one JSON object.
+pub fn run_gait(args: GaitArgs, source: PolicySource) -> anyhow::Result<ExitCode> {
+    let o = execute(&args, source)?;
+    let r = &o.report;
+    if !args.json {
+        println!(
+            "{} ({} gait), {:.1} s measured, contact above {:.2} N",
+            r.robot, r.gait, r.measured_s, r.contact_threshold_n
+        );
+        println!(
+            "  {:<12} {:>6} {:>7} {:>7}",
+            "foot", "duty", "phase", "conc."
+        );
+        for (i, foot) in r.feet.iter().enumerate() {
+            println!(
+                "  {:<12} {:>6.3} {:>7} {:>7}",
+                foot,
+                r.duty_factor[i],
+                opt(r.phase[i]),
+                opt(r.phase_concentration[i])
+            );
+        }
+        println!(
+            "  {:<10} {:>16} {:>6} {:>6} {:>9} {:>9} {:>5}",
+            "command", "mean vx,vy,wz", "spread", "offset", "lin rms", "yaw rms", "falls"
+        );
+        for s in &r.segments {
+            let [vx, vy, wz] = s.mean_velocity;
+            println!(
+                "  {:<10} {:>16} {:>6} {:>6} {:>9.3} {:>9.3} {:>5}",
+                s.name,
+                format!("{vx:.2},{vy:.2},{wz:.2}"),
+                opt(s.group_phase_spread),
+                opt(s.group_offset),
+                s.lin_vel_rms_error,
+                s.yaw_rate_rms_error,
+                s.falls
+            );
+        }
+        println!("  {}", r.summary_line());
+        println!(
+            "wrote {}, {}, {}",
+            o.gait_png.display(),
+            o.velocity_png.display(),
+            o.json.display()
+        );
+    }
+    println!("{}", serde_json::to_string(r)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Runs an `eval` verb.
+pub fn run(cmd: EvalCommand, source: PolicySource) -> anyhow::Result<ExitCode> {
+    match cmd {
+        EvalCommand::Gait(args) => run_gait(args, source),
+    }
+}
