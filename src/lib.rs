@@ -6,15 +6,20 @@
 #![deny(unsafe_code)]
 
 pub mod bench;
+pub mod checkpoint;
 pub mod cli;
+pub mod config;
 pub mod control;
 pub mod env;
 pub mod eval;
 pub mod log;
 pub mod math;
 pub mod mj;
+pub mod nn;
 pub mod plot;
 pub mod policy;
+pub mod rl;
 pub mod robot;
 pub mod terrain;
+pub mod train;
 pub mod verbs;
