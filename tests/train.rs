@@ -32,7 +32,10 @@ fn run_dir(name: &str) -> PathBuf {
 fn trains_checkpoints_and_resumes() {
     let dir = run_dir("resume");
     let stop = AtomicBool::new(false);
-    let opts = RunOptions { resume: false, progress: false };
+    let opts = RunOptions {
+        resume: false,
+        progress: false,
+    };
     let first = train(&tiny(2), &dir, &opts, &stop).unwrap();
     assert_eq!(first.iterations, 2);
     assert!(!first.interrupted);
@@ -42,14 +45,34 @@ fn trains_checkpoints_and_resumes() {
     assert_eq!(meta.robot, "hexapod");
     let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
     assert_eq!(metrics.lines().count(), 3, "{metrics}");
-    assert!(metrics.lines().next().unwrap().contains("reward/tracking_lin_vel"));
+    assert!(
+        metrics
+            .lines()
+            .next()
+            .unwrap()
+            .contains("reward/tracking_lin_vel")
+    );
 
-    let resumed = train(&tiny(3), &dir, &RunOptions { resume: true, progress: false }, &stop).unwrap();
+    let resumed = train(
+        &tiny(3),
+        &dir,
+        &RunOptions {
+            resume: true,
+            progress: false,
+        },
+        &stop,
+    )
+    .unwrap();
     assert_eq!(resumed.iterations, 3);
     assert_eq!(resumed.policy_steps, 8 * 8);
     let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
     assert_eq!(metrics.lines().count(), 4, "resume appends: {metrics}");
-    assert_eq!(read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap().iteration, 3);
+    assert_eq!(
+        read_training_metadata(&dir.join(CHECKPOINT_FILE))
+            .unwrap()
+            .iteration,
+        3
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -70,7 +70,11 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("training with {}", config_path.display()))?;
     eprintln!(
         "{} after {} iterations, {} policy steps in {:.0} s; checkpoint {}",
-        if outcome.interrupted { "stopped" } else { "done" },
+        if outcome.interrupted {
+            "stopped"
+        } else {
+            "done"
+        },
         outcome.iterations,
         outcome.policy_steps,
         outcome.wall_seconds,
@@ -95,10 +99,7 @@ fn shipped(relative: &str) -> PathBuf {
 }
 
 fn fresh_run_dir(config: &Path) -> PathBuf {
-    let stem = config
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("run");
+    let stem = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
     let base = PathBuf::from("runs").join(stem);
     if !base.exists() {
         return base;

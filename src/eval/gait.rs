@@ -337,7 +337,7 @@ mod tests {
     #[test]
     fn pronk_has_no_offset_between_tripods() {
         let c = clock_gait(&[0.0; 6], 20.0, 0.4, 300);
-        let m = gait_metrics(&[c.clone()], &tripod_groups(), 2);
+        let m = gait_metrics(std::slice::from_ref(&c), &tripod_groups(), 2);
         assert!(m.group_phase_spread.unwrap() < 1e-9);
         assert!(m.group_offset.unwrap() < 1e-9);
         // Everyone in one group: spread 0 and no offset to report.

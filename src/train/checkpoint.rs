@@ -76,13 +76,16 @@ pub fn load_training_checkpoint(
     let mut m = ac.params.clone();
     let mut v = ac.params.clone();
     let meta = {
-        let mut stores = [("", &mut ac.params), (EXP_AVG, &mut m), (EXP_AVG_SQ, &mut v)];
+        let mut stores = [
+            ("", &mut ac.params),
+            (EXP_AVG, &mut m),
+            (EXP_AVG_SQ, &mut v),
+        ];
         checkpoint::load(path, &mut stores)?
     };
     let state = describe(path, &meta)?;
-    let extra: Extra = serde_json::from_value(meta.extra.clone()).map_err(|e| {
-        anyhow::anyhow!("{}: metadata key `extra`: {e}", path.display())
-    })?;
+    let extra: Extra = serde_json::from_value(meta.extra.clone())
+        .map_err(|e| anyhow::anyhow!("{}: metadata key `extra`: {e}", path.display()))?;
     ppo.optimizer_mut()
         .set_state(m.values(), v.values(), extra.adam_steps);
     ppo.learning_rate = extra.learning_rate;
@@ -97,7 +100,11 @@ pub fn load_policy_checkpoint(
     let mut m = ac.params.clone();
     let mut v = ac.params.clone();
     let meta = {
-        let mut stores = [("", &mut ac.params), (EXP_AVG, &mut m), (EXP_AVG_SQ, &mut v)];
+        let mut stores = [
+            ("", &mut ac.params),
+            (EXP_AVG, &mut m),
+            (EXP_AVG_SQ, &mut v),
+        ];
         checkpoint::load(path, &mut stores)?
     };
     describe(path, &meta)

@@ -71,8 +71,13 @@ fn run(
 ) -> anyhow::Result<TrainOutcome> {
     let robot_path = robot_config_path(&cfg.robot);
     let terrain = cfg.terrain_path();
-    let mut env = VecEnv::new(&robot_path, terrain.as_deref(), cfg.env.clone(), cfg.threads)
-        .with_context(|| format!("building the environment for {}", robot_path.display()))?;
+    let mut env = VecEnv::new(
+        &robot_path,
+        terrain.as_deref(),
+        cfg.env.clone(),
+        cfg.threads,
+    )
+    .with_context(|| format!("building the environment for {}", robot_path.display()))?;
     let (obs_dim, critic_dim, act_dim) = (
         env.actor_layout.size,
         env.critic_layout.size,
@@ -150,7 +155,9 @@ fn run(
             break;
         }
         // One stream per iteration: a resumed run samples exactly as an uninterrupted one.
-        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ iteration as u64);
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            cfg.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ iteration as u64,
+        );
 
         // Collect.
         let t0 = Instant::now();
@@ -213,7 +220,12 @@ fn run(
             &mut last_values,
         );
         storage
-            .compute_returns(&last_values, cfg.ppo.gamma, cfg.ppo.lam, cfg.ppo.normalize_advantage)
+            .compute_returns(
+                &last_values,
+                cfg.ppo.gamma,
+                cfg.ppo.lam,
+                cfg.ppo.normalize_advantage,
+            )
             .context("computing returns")?;
         let stats = ppo.update(&mut ac, &storage, &mut rng);
         storage.clear();
@@ -222,7 +234,13 @@ fn run(
 
         let collected = (steps * n) as u64;
         total_steps += collected;
-        let per_episode = |x: f64| if episodes > 0 { x / episodes as f64 } else { f64::NAN };
+        let per_episode = |x: f64| {
+            if episodes > 0 {
+                x / episodes as f64
+            } else {
+                f64::NAN
+            }
+        };
         outcome_reward = per_episode(ep_reward);
         outcome_length = per_episode(ep_length);
         let action_std = out.log_std.iter().map(|l| (*l as f64).exp()).sum::<f64>()
@@ -265,7 +283,10 @@ fn run(
             None if opts.progress && (iteration % 10 == 0 || iteration == cfg.iterations) => {
                 let eta = started.elapsed().as_secs_f64() / (iteration - start_iteration) as f64
                     * (cfg.iterations - iteration) as f64;
-                eprintln!("iteration {iteration}/{} | {msg} | eta {eta:.0} s", cfg.iterations);
+                eprintln!(
+                    "iteration {iteration}/{} | {msg} | eta {eta:.0} s",
+                    cfg.iterations
+                );
             }
             None => {}
         }
