@@ -273,3 +273,25 @@ fn marching_go1_trots() {
         report.summary_line()
     );
 }
+
+#[test]
+fn the_driver_writes_commands_the_way_the_env_encodes_them() {
+    use gaitforge::eval::Driver;
+    let mut env = eval_env("hexapod");
+    let size = env.actor_layout.size;
+    let mut policy = ZeroPolicy;
+    let mut d = Driver::new(&mut env, &mut policy);
+    d.step([0.4, -0.2, 0.7]);
+    // The env now observes with that command; patching it again must change nothing.
+    let env_row = d.env.buffers.actor_obs[..size].to_vec();
+    d.step([0.4, -0.2, 0.7]);
+    assert_eq!(d.last_observation(), &env_row[..]);
+    // A new command shows up in the policy's input at once, and only in the command slots.
+    let env_row = d.env.buffers.actor_obs[..size].to_vec();
+    d.step([-0.3, 0.0, 0.0]);
+    let names = d.env.actor_layout.slot_names();
+    for (k, name) in names.iter().enumerate() {
+        let changed = d.last_observation()[k] != env_row[k];
+        assert_eq!(changed, name.starts_with("cmd_"), "{name}");
+    }
+}

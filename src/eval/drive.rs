@@ -101,4 +101,9 @@ impl<'a> Driver<'a> {
         }
         StepOutcome { done, fell }
     }
+
+    /// The observation the policy saw at the last step (`[actor_layout.size]`).
+    pub fn last_observation(&self) -> &[f32] {
+        &self.obs
+    }
 }
