@@ -138,3 +138,134 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
     }
     assert!(report["overhead_ratio"].as_f64().unwrap() > 0.0);
 }
+
+/// Issue 6's fast end-to-end check through the binary: train 2 iterations of a tiny config,
+/// resume for a third, then record, play and evaluate the checkpoint; every artifact opens.
+#[test]
+fn train_resume_record_play_eval_end_to_end() {
+    let dir = std::env::temp_dir().join(format!("gaitforge-e2e-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = dir.join("run");
+    let tiny = [
+        "--set",
+        "env.num_envs=8",
+        "--set",
+        "ppo.num_steps_per_env=8",
+        "--set",
+        "ppo.num_mini_batches=2",
+        "--set",
+        "ppo.num_learning_epochs=1",
+        "--set",
+        "threads=2",
+    ];
+    let mut args = vec![
+        "train",
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+        "--set",
+        "iterations=2",
+    ];
+    args.extend(tiny);
+    let out = gaitforge(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut args = vec![
+        "train",
+        "--quiet",
+        "--resume",
+        run.to_str().unwrap(),
+        "--set",
+        "iterations=3",
+    ];
+    args.extend(tiny);
+    let out = gaitforge(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let metrics = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    assert_eq!(metrics.lines().count(), 4, "{metrics}");
+
+    let policy = run.to_str().unwrap();
+    let experience = dir.join("experience.mcap");
+    let out = gaitforge(&[
+        "record",
+        "--policy",
+        policy,
+        "--out",
+        experience.to_str().unwrap(),
+        "--allow-falls",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let data = gaitforge::log::read_experience(&experience).unwrap();
+    assert_eq!(data.frames.len(), 480);
+
+    let rollout = dir.join("rollout.mcap");
+    let out = gaitforge(&[
+        "play",
+        "--policy",
+        policy,
+        "--seconds",
+        "1",
+        "--command",
+        "0.3,0,0",
+        "--out",
+        rollout.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&rollout).unwrap();
+    assert!(mcap::MessageStream::new(&bytes).unwrap().count() > 0);
+
+    let eval = dir.join("eval");
+    let out = gaitforge(&[
+        "eval",
+        "gait",
+        "--policy",
+        policy,
+        "--seconds",
+        "2",
+        "--discard-s",
+        "0.5",
+        "--json",
+        "--out",
+        eval.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    for key in [
+        "duty_factor",
+        "phase",
+        "group_phase_spread",
+        "group_offset",
+        "lin_vel_rms_error",
+        "yaw_rate_rms_error",
+        "falls",
+    ] {
+        assert!(report.get(key).is_some(), "{key} missing");
+    }
+    for png in ["gait.png", "velocity.png"] {
+        let file = std::fs::File::open(eval.join(png)).unwrap();
+        png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -29,6 +29,13 @@ pub enum Command {
     Terrain(terrain::TerrainArgs),
     /// Train a policy (default: the hexapod's stage 1 on flat ground).
     Train(train::TrainArgs),
+    /// Record the experience dataset (AMP states) of a policy on flat ground, as MCAP.
+    Record(crate::verbs::record::RecordArgs),
+    /// Roll a policy out and log base pose, joints, contacts and velocities as MCAP.
+    Play(crate::verbs::play::PlayArgs),
+    /// Evaluate a policy; the last line is a JSON object.
+    #[command(subcommand)]
+    Eval(crate::verbs::eval_gait::EvalCommand),
 }
 
 /// Runs one parsed command line.
@@ -38,5 +45,25 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(cmd) => bench::run(cmd),
         Command::Terrain(args) => terrain::run(args),
         Command::Train(args) => train::run(args),
+        Command::Record(args) => {
+            let source = policy_source(&args.policy, &args.robot)?;
+            crate::verbs::record::run(args, source)
+        }
+        Command::Play(args) => {
+            let source = policy_source(&args.policy, &args.robot)?;
+            crate::verbs::play::run(args, source)
+        }
+        Command::Eval(cmd) => {
+            let source = policy_source(cmd.policy(), cmd.robot())?;
+            crate::verbs::eval_gait::run(cmd, source)
+        }
     }
+}
+
+/// `--policy`: a built-in controller's name, else a checkpoint file or run folder.
+fn policy_source(policy: &str, robot: &str) -> anyhow::Result<crate::verbs::PolicySource> {
+    if let Some(source) = crate::verbs::builtin_policy(policy, robot)? {
+        return Ok(source);
+    }
+    crate::train::checkpoint_policy_source(std::path::Path::new(policy))
 }
