@@ -17,6 +17,8 @@ pub struct EnvSimOptions {
     pub seconds: f64,
     /// Uniform random actions in [-1, 1] instead of zeros.
     pub random_actions: bool,
+    /// `key=value` overrides of the env config (e.g. `randomization.enabled=false`).
+    pub overrides: Vec<String>,
 }
 
 /// Steps the full env (PD, physics, state capture, rewards, resets, observations) and, in the
@@ -26,10 +28,11 @@ pub fn env_sim_bench(
     terrain: Option<&Path>,
     opts: &EnvSimOptions,
 ) -> anyhow::Result<serde_json::Value> {
-    let cfg = EnvConfig {
+    let base = EnvConfig {
         num_envs: opts.envs,
         ..EnvConfig::default()
     };
+    let cfg = crate::config::with_overrides(&base, &opts.overrides, "env config")?;
     let decimation = cfg.decimation;
     let mut env = VecEnv::new(robot_config, terrain, cfg, opts.threads)?;
     let len = env.num_envs() * env.num_actions();
@@ -89,5 +92,6 @@ pub fn env_sim_bench(
         "bytes_per_env": env.bytes_per_env(),
         "episodes": env.counters.episodes,
         "physics_blowups": env.counters.physics_blowups,
+        "env_overrides": opts.overrides,
     }))
 }

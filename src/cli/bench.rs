@@ -40,6 +40,9 @@ pub struct SimArgs {
     /// Random actions in [-1, 1] instead of zeros (the env bench).
     #[arg(long)]
     pub random_actions: bool,
+    /// Override an env config key (the env bench), e.g. `--set randomization.enabled=false`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
 }
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
@@ -75,6 +78,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     threads: args.threads,
                     seconds: args.seconds,
                     random_actions: args.random_actions,
+                    overrides: args.overrides.clone(),
                 };
                 eprintln!(
                     "stepping {} envs of {} for {:.1} s, then raw MuJoCo for as long, with {} thread(s)...",

@@ -2,4 +2,4 @@
 
 mod overrides;
 
-pub use overrides::{ConfigError, apply_override, load_toml_with_overrides};
+pub use overrides::{ConfigError, apply_override, load_toml_with_overrides, with_overrides};

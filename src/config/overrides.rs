@@ -47,6 +47,26 @@ pub fn load_toml_with_overrides<T: DeserializeOwned>(
     })
 }
 
+/// `base` with `key.path=value` overrides applied (for configs built in code, not read from
+/// a file). `what` names the config in errors.
+pub fn with_overrides<T: serde::Serialize + DeserializeOwned>(
+    base: &T,
+    overrides: &[String],
+    what: &str,
+) -> Result<T, ConfigError> {
+    let mut table = toml::Table::try_from(base).map_err(|e| ConfigError::Parse {
+        path: PathBuf::from(what),
+        message: e.to_string(),
+    })?;
+    for o in overrides {
+        apply_override(&mut table, o)?;
+    }
+    T::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
+        path: PathBuf::from(what),
+        message: e.to_string(),
+    })
+}
+
 /// Sets `a.b.c=value` in `table`, creating intermediate tables.
 pub fn apply_override(table: &mut toml::Table, text: &str) -> Result<(), ConfigError> {
     let fail = |reason: &str| ConfigError::Override {
