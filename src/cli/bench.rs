@@ -10,6 +10,8 @@ use crate::robot::{Robot, robot_config_path};
 pub enum BenchCommand {
     /// Physics stepping speed.
     Sim(SimArgs),
+    /// One learner update (PPO, AMP or student) against faer's GEMM peak.
+    Learner(super::bench_learner::Args),
 }
 
 #[derive(Debug, Args)]
@@ -38,10 +40,17 @@ pub struct SimArgs {
     /// Random actions in [-1, 1] instead of zeros (the env bench).
     #[arg(long)]
     pub random_actions: bool,
+    /// Override an env config key (the env bench), e.g. `--set randomization.enabled=false`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
 }
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
+        BenchCommand::Learner(args) => {
+            super::bench_learner::run(args)?;
+            Ok(ExitCode::SUCCESS)
+        }
         BenchCommand::Sim(args) => {
             let path = robot_config_path(&args.robot);
             let report = if args.raw {
@@ -69,6 +78,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     threads: args.threads,
                     seconds: args.seconds,
                     random_actions: args.random_actions,
+                    overrides: args.overrides.clone(),
                 };
                 eprintln!(
                     "stepping {} envs of {} for {:.1} s, then raw MuJoCo for as long, with {} thread(s)...",
