@@ -86,6 +86,44 @@ fn map_body(y: &mut [f32], f: impl Fn(f32) -> f32 + Copy) {
     }
 }
 
+/// Runs `$body` with `$d` and `$dd` bound to closures computing f'(z) and f''(z) from the
+/// output y for the concrete activation, so loops in `$body` are monomorphized per variant
+/// and vectorize (a `match` on the activation inside a loop keeps it scalar). The closures
+/// compute exactly what [`Activation::derivative`] and [`Activation::second_derivative`] do.
+macro_rules! with_derivatives {
+    ($act:expr, $d:ident, $dd:ident, $body:block) => {
+        match $act {
+            $crate::nn::Activation::Identity => {
+                let $d = |_: f32| 1.0f32;
+                let $dd = |_: f32| 0.0f32;
+                $body
+            }
+            $crate::nn::Activation::Elu => {
+                let $d = |y: f32| if y > 0.0 { 1.0f32 } else { y + 1.0 };
+                let $dd = |y: f32| if y > 0.0 { 0.0f32 } else { y + 1.0 };
+                $body
+            }
+            $crate::nn::Activation::Tanh => {
+                let $d = |y: f32| 1.0 - y * y;
+                let $dd = |y: f32| -2.0 * y * (1.0 - y * y);
+                $body
+            }
+            $crate::nn::Activation::LeakyRelu => {
+                let $d = |y: f32| {
+                    if y > 0.0 {
+                        1.0f32
+                    } else {
+                        $crate::nn::activation::LEAKY_RELU_SLOPE
+                    }
+                };
+                let $dd = |_: f32| 0.0f32;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_derivatives;
+
 impl Activation {
     /// f(z) for one value.
     #[inline(always)]

@@ -38,6 +38,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::config::AmpConfig;
+use crate::nn::activation::with_derivatives;
 use crate::nn::fastmath::vectorized;
 use crate::nn::gemm::{cm, cm_mut, gemm, rm_mut};
 use crate::nn::{Activation, Linear, ParamStore};
@@ -95,6 +96,17 @@ impl DiscSums {
         self.grad_sq += o.grad_sq;
         self.expert_d += o.expert_d;
         self.policy_d += o.policy_d;
+    }
+}
+
+/// db[r] += sum over columns of z[r, c] (loop body).
+#[inline(always)]
+fn rowsum_body(z: &[f32], db: &mut [f32]) {
+    let n = db.len();
+    for col in z.chunks_exact(n) {
+        for (d, &x) in db.iter_mut().zip(col) {
+            *d += x;
+        }
     }
 }
 
@@ -249,9 +261,22 @@ impl Discriminator {
     /// penalty pass put its zbar there; false: they start at zero). Ends with the stacked
     /// weight-gradient GEMMs over `2b` (penalty) or `b` (LSGAN only) columns.
     fn backward_forward_graph(&self, p: &[f32], g: &mut [f32], tape: &mut DiscTape, seeded: bool) {
+        with_derivatives!(self.act, d, _dd, {
+            self.backward_forward_graph_with(p, g, tape, seeded, d)
+        })
+    }
+
+    /// [`Discriminator::backward_forward_graph`] with f' given as a concrete closure.
+    fn backward_forward_graph_with(
+        &self,
+        p: &[f32],
+        g: &mut [f32],
+        tape: &mut DiscTape,
+        seeded: bool,
+        df: impl Fn(f32) -> f32 + Copy,
+    ) {
         let b = tape.batch;
         let nl = self.trunk.len();
-        let act = self.act;
         // Head: wbar += h dD, cbar += sum dD, zbar_{L-1} += f'(h) w dD.
         let top = self.trunk[nl - 1].out_dim;
         {
@@ -270,9 +295,9 @@ impl Discriminator {
                 let d = dd[j];
                 let (zc, hc) = (&mut zb[j * top..(j + 1) * top], &h[j * top..(j + 1) * top]);
                 if seeded {
-                    zip3(zc, hc, w, |o, h, w| o + act.derivative(h) * w * d);
+                    zip3(zc, hc, w, |o, h, w| o + df(h) * w * d);
                 } else {
-                    zip3(zc, hc, w, |_, h, w| act.derivative(h) * w * d);
+                    zip3(zc, hc, w, |_, h, w| df(h) * w * d);
                 }
             }
         }
@@ -282,11 +307,7 @@ impl Discriminator {
             {
                 let zb = &tape.left[l][n_out * b..2 * n_out * b];
                 let db = layer.bias.of_mut(g);
-                for col in zb.chunks_exact(n_out) {
-                    for (d, &z) in db.iter_mut().zip(col) {
-                        *d += z;
-                    }
-                }
+                vectorized(|| rowsum_body(zb, db));
             }
             if l > 0 {
                 gemm(
@@ -299,13 +320,9 @@ impl Discriminator {
                 let (lo, _) = tape.left.split_at_mut(l);
                 let zb = &mut lo[l - 1][n_in * b..2 * n_in * b];
                 if seeded {
-                    zip3(zb, h, &tape.tmp[..n_in * b], |o, h, t| {
-                        o + act.derivative(h) * t
-                    });
+                    zip3(zb, h, &tape.tmp[..n_in * b], |o, h, t| o + df(h) * t);
                 } else {
-                    zip3(zb, h, &tape.tmp[..n_in * b], |_, h, t| {
-                        act.derivative(h) * t
-                    });
+                    zip3(zb, h, &tape.tmp[..n_in * b], |_, h, t| df(h) * t);
                 }
             }
         }
@@ -363,10 +380,27 @@ impl Discriminator {
         gp_scale: f32,
         sums: &mut DiscSums,
     ) {
+        with_derivatives!(self.act, d, dd, {
+            self.expert_tile_grad_with(p, g, tape, lsgan_scale, gp_scale, sums, d, dd)
+        })
+    }
+
+    /// [`Discriminator::expert_tile_grad`] with f' and f'' given as concrete closures.
+    #[allow(clippy::too_many_arguments)]
+    fn expert_tile_grad_with(
+        &self,
+        p: &[f32],
+        g: &mut [f32],
+        tape: &mut DiscTape,
+        lsgan_scale: f32,
+        gp_scale: f32,
+        sums: &mut DiscSums,
+        df: impl Fn(f32) -> f32 + Copy,
+        ddf: impl Fn(f32) -> f32 + Copy,
+    ) {
         self.forward(p, tape);
         let b = tape.batch;
         let nl = self.trunk.len();
-        let act = self.act;
         for j in 0..b {
             let d = tape.scores[j];
             sums.expert_loss += ((d - 1.0) * (d - 1.0)) as f64;
@@ -384,7 +418,7 @@ impl Discriminator {
                     &mut u[j * top..(j + 1) * top],
                     &h[j * top..(j + 1) * top],
                     w,
-                    |_, h, w| act.derivative(h) * w,
+                    |_, h, w| df(h) * w,
                 );
             }
         }
@@ -402,7 +436,7 @@ impl Discriminator {
                 &mut tape.left[l - 1][..n_in * b],
                 h,
                 &tape.v[l - 1][..n_in * b],
-                |_, h, v| act.derivative(h) * v,
+                |_, h, v| df(h) * v,
             );
         }
         let l0 = &self.trunk[0];
@@ -435,14 +469,10 @@ impl Discriminator {
             if l + 1 < nl {
                 // vbar_l into the first half of right[l+1]; zbar_l into the second half of left[l].
                 let ub = &tape.ubar[..n * b];
-                zip3(vbar, h, ub, |_, h, u| act.derivative(h) * u);
+                zip3(vbar, h, ub, |_, h, u| df(h) * u);
                 let v = &tape.v[l][..n * b];
                 let zb = &mut tape.left[l][n * b..2 * n * b];
-                vectorized(|| {
-                    map3_body(zb, h, v, ub, |hv, vv, uv| {
-                        act.second_derivative(hv) * vv * uv
-                    })
-                });
+                vectorized(|| map3_body(zb, h, v, ub, |hv, vv, uv| ddf(hv) * vv * uv));
                 let next = &self.trunk[l + 1];
                 gemm(
                     cm_mut(&mut tape.ubar_next, next.out_dim, b),
@@ -456,9 +486,7 @@ impl Discriminator {
                 let gw = self.head.weight.of_mut(g);
                 for j in 0..b {
                     let r = j * n..(j + 1) * n;
-                    zip3(gw, &h[r.clone()], &ub[r], |g, hv, uv| {
-                        g + act.derivative(hv) * uv
-                    });
+                    zip3(gw, &h[r.clone()], &ub[r], |g, hv, uv| g + df(hv) * uv);
                 }
                 let zb = &mut tape.left[l][n * b..2 * n * b];
                 for j in 0..b {
@@ -469,7 +497,7 @@ impl Discriminator {
                             &h[r.clone()],
                             &ub[r.clone()],
                             w,
-                            |hv, uv, wk| act.second_derivative(hv) * wk * uv,
+                            |hv, uv, wk| ddf(hv) * wk * uv,
                         )
                     });
                 }
