@@ -1,9 +1,9 @@
 //! Velocity commands: sampled per env, resampled on a timer, heading mode.
 
-use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use super::CommandConfig;
+use super::randomization::draw as uniform;
 
 /// One env's command: desired base velocity in its yaw frame and yaw rate.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -12,14 +12,6 @@ pub struct Command {
     pub velocity: [f64; 3],
     /// Heading target (heading mode), rad.
     pub heading: f64,
-}
-
-fn uniform(rng: &mut ChaCha8Rng, range: [f64; 2]) -> f64 {
-    if range[1] > range[0] {
-        rng.random_range(range[0]..range[1])
-    } else {
-        range[0]
-    }
 }
 
 impl Command {

@@ -67,12 +67,11 @@ pub fn save_training_checkpoint(
     checkpoint::save(path, &stores, &meta)
 }
 
-/// Loads tensors and optimizer state into `ac` and `ppo` (built from the same config).
-pub fn load_training_checkpoint(
+/// Reads the actor-critic's tensors into `ac`; returns the metadata and Adam's moments.
+fn load_tensors(
     path: &Path,
     ac: &mut ActorCritic,
-    ppo: &mut Ppo,
-) -> anyhow::Result<TrainingCheckpoint> {
+) -> anyhow::Result<(CheckpointMeta, ParamStore, ParamStore)> {
     let mut m = ac.params.clone();
     let mut v = ac.params.clone();
     let meta = {
@@ -83,9 +82,18 @@ pub fn load_training_checkpoint(
         ];
         checkpoint::load(path, &mut stores)?
     };
+    Ok((meta, m, v))
+}
+
+/// Loads tensors and optimizer state into `ac` and `ppo` (built from the same config).
+pub fn load_training_checkpoint(
+    path: &Path,
+    ac: &mut ActorCritic,
+    ppo: &mut Ppo,
+) -> anyhow::Result<TrainingCheckpoint> {
+    let (meta, m, v) = load_tensors(path, ac)?;
     let state = describe(path, &meta)?;
-    let extra: Extra = serde_json::from_value(meta.extra.clone())
-        .map_err(|e| anyhow::anyhow!("{}: metadata key `extra`: {e}", path.display()))?;
+    let extra = extra_of(path, &meta)?;
     ppo.optimizer_mut()
         .set_state(m.values(), v.values(), extra.adam_steps);
     ppo.learning_rate = extra.learning_rate;
@@ -97,17 +105,13 @@ pub fn load_policy_checkpoint(
     path: &Path,
     ac: &mut ActorCritic,
 ) -> anyhow::Result<TrainingCheckpoint> {
-    let mut m = ac.params.clone();
-    let mut v = ac.params.clone();
-    let meta = {
-        let mut stores = [
-            ("", &mut ac.params),
-            (EXP_AVG, &mut m),
-            (EXP_AVG_SQ, &mut v),
-        ];
-        checkpoint::load(path, &mut stores)?
-    };
+    let (meta, _, _) = load_tensors(path, ac)?;
     describe(path, &meta)
+}
+
+fn extra_of(path: &Path, meta: &CheckpointMeta) -> anyhow::Result<Extra> {
+    serde_json::from_value(meta.extra.clone())
+        .map_err(|e| anyhow::anyhow!("{}: metadata key `extra`: {e}", path.display()))
 }
 
 /// The metadata of a training checkpoint, without loading tensors.
@@ -123,8 +127,7 @@ fn describe(path: &Path, meta: &CheckpointMeta) -> anyhow::Result<TrainingCheckp
         path.display(),
         meta.kind
     );
-    let extra: Extra = serde_json::from_value(meta.extra.clone())
-        .map_err(|e| anyhow::anyhow!("{}: metadata key `extra`: {e}", path.display()))?;
+    let extra = extra_of(path, meta)?;
     Ok(TrainingCheckpoint {
         iteration: extra.iteration,
         robot: extra.robot,
