@@ -559,7 +559,7 @@ mod tests {
                 }
             }
             Activation::Tanh => 1.0 - y * y,
-            _ => unimplemented!(),
+            other => panic!("the f64 reference covers ELU and tanh, not {other:?}"),
         };
         let mut u: Vec<f64> = top.iter().zip(hw).map(|(&h, &w)| df(h) * w).collect();
         for (li, l) in d.trunk().iter().enumerate().rev() {
