@@ -158,36 +158,25 @@ fn train_resume_record_play_eval_end_to_end() {
         "--set",
         "threads=2",
     ];
-    let mut args = vec![
-        "train",
-        "--quiet",
-        "--out",
-        run.to_str().unwrap(),
-        "--set",
-        "iterations=2",
-    ];
-    args.extend(tiny);
-    let out = gaitforge(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mut args = vec![
-        "train",
-        "--quiet",
-        "--resume",
-        run.to_str().unwrap(),
-        "--set",
-        "iterations=3",
-    ];
-    args.extend(tiny);
-    let out = gaitforge(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let train = |mode: &str, iterations: &str| {
+        let mut args = vec![
+            "train",
+            "--quiet",
+            mode,
+            run.to_str().unwrap(),
+            "--set",
+            iterations,
+        ];
+        args.extend(tiny);
+        let out = gaitforge(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    train("--out", "iterations=2");
+    train("--resume", "iterations=3");
     let metrics = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
     assert_eq!(metrics.lines().count(), 4, "{metrics}");
 

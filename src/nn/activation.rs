@@ -238,27 +238,8 @@ mod tests {
         Activation::LeakyRelu,
     ];
 
-    /// f64 reference of each activation, written from its textbook definition.
-    fn reference(a: Activation, z: f64) -> f64 {
-        match a {
-            Activation::Identity => z,
-            Activation::Elu => {
-                if z > 0.0 {
-                    z
-                } else {
-                    z.exp() - 1.0
-                }
-            }
-            Activation::Tanh => z.tanh(),
-            Activation::LeakyRelu => {
-                if z > 0.0 {
-                    z
-                } else {
-                    0.01 * z
-                }
-            }
-        }
-    }
+    // f64 reference of each activation, from its textbook definition.
+    use crate::nn::gradcheck::reference_activation as reference;
 
     // Gradient check: f' and f'' (from the output) against central differences of the f64
     // reference with h = 1e-5 (f') and of the f64 first difference (f''), away from the kink at 0.
