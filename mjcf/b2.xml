@@ -43,7 +43,10 @@
       standing foot's contact reads dist ~ +0.005. The skin catches a landing foot a step earlier: a
       0.3 m drop (2.4 m/s, v*dt = 12 mm per step) penetrates < 8 mm instead of up to ~12-20 mm.
       Foot radius in code = geom_size + geom_margin; foot contact = any contact of the foot geom.
-    - contacts: every robot geom has contype 1 / conaffinity 0, so robot links never collide with
+    - collision set: geoms of class "mass_only" (motors, ballast) carry mass but never collide;
+      each colliding geom costs MuJoCo a heightfield sub-grid scan per step even in the air, and
+      these sit inside or within ~1 cm of a colliding link. The links, base and feet collide.
+    - contacts: every other robot geom has contype 1 / conaffinity 0, so robot links never collide with
       each other (rule: (ct1 & ca2) || (ct2 & ca1)) but collide with any world geom whose
       conaffinity has bit 0 set. The only world geom here is the plane "floor": contype 0,
       conaffinity 1, priority 1 (its friction, solref, solimp are used instead of a mix of the
@@ -76,6 +79,12 @@
       <geom type="sphere" margin="0.005" friction="1 0.005 0.0001" condim="3"
             solref="0.01 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
     </default>
+    <default class="mass_only">
+      <!-- mass and inertia only, no collisions: motors and ballast that sit inside or beside a
+           colliding link. Every colliding geom costs a heightfield test per step, whether or not
+           it touches (see the header). -->
+      <geom contype="0" conaffinity="0"/>
+    </default>
   </default>
 
   <worldbody>
@@ -90,14 +99,14 @@
     <body name="base" pos="0 0 0.752">
       <freejoint name="root"/>
       <geom name="trunk" type="box" size="0.25 0.14 0.075" mass="26.91"/>
-      <geom name="trunk_ballast" type="box" size="0.08 0.1 0.05" pos="0.15 0 0" mass="13.93"/>
+      <geom name="trunk_ballast" class="mass_only" type="box" size="0.08 0.1 0.05" pos="0.15 0 0" mass="13.93"/>
 
       <body name="FL_hip" pos="0.3285 0.072 0">
         <joint name="FL_hip_joint" axis="1 0 0" range="-0.87 0.87"/>
         <geom name="FL_hip_geom" type="cylinder" size="0.07 0.04" pos="0 0.05 0" zaxis="0 1 0" mass="2.529"/>
         <body name="FL_thigh" pos="0 0.11973 0">
           <joint name="FL_thigh_joint" axis="0 1 0" range="-0.94 4.69"/>
-          <geom name="FL_thigh_motor" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
+          <geom name="FL_thigh_motor" class="mass_only" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
           <geom name="FL_thigh_link" type="capsule" size="0.035" fromto="0 0 0 0 0 -0.35" mass="3.455"/>
           <body name="FL_calf" pos="0 0 -0.35">
             <joint name="FL_calf_joint" axis="0 1 0" range="-2.82 -0.43"/>
@@ -113,7 +122,7 @@
         <geom name="FR_hip_geom" type="cylinder" size="0.07 0.04" pos="0 -0.05 0" zaxis="0 1 0" mass="2.529"/>
         <body name="FR_thigh" pos="0 -0.11973 0">
           <joint name="FR_thigh_joint" axis="0 1 0" range="-0.94 4.69"/>
-          <geom name="FR_thigh_motor" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
+          <geom name="FR_thigh_motor" class="mass_only" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
           <geom name="FR_thigh_link" type="capsule" size="0.035" fromto="0 0 0 0 0 -0.35" mass="3.455"/>
           <body name="FR_calf" pos="0 0 -0.35">
             <joint name="FR_calf_joint" axis="0 1 0" range="-2.82 -0.43"/>
@@ -129,7 +138,7 @@
         <geom name="RL_hip_geom" type="cylinder" size="0.07 0.04" pos="0 0.05 0" zaxis="0 1 0" mass="2.529"/>
         <body name="RL_thigh" pos="0 0.11973 0">
           <joint name="RL_thigh_joint" axis="0 1 0" range="-0.94 4.69"/>
-          <geom name="RL_thigh_motor" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
+          <geom name="RL_thigh_motor" class="mass_only" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
           <geom name="RL_thigh_link" type="capsule" size="0.035" fromto="0 0 0 0 0 -0.35" mass="3.455"/>
           <body name="RL_calf" pos="0 0 -0.35">
             <joint name="RL_calf_joint" axis="0 1 0" range="-2.82 -0.43"/>
@@ -145,7 +154,7 @@
         <geom name="RR_hip_geom" type="cylinder" size="0.07 0.04" pos="0 -0.05 0" zaxis="0 1 0" mass="2.529"/>
         <body name="RR_thigh" pos="0 -0.11973 0">
           <joint name="RR_thigh_joint" axis="0 1 0" range="-0.94 4.69"/>
-          <geom name="RR_thigh_motor" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
+          <geom name="RR_thigh_motor" class="mass_only" type="cylinder" size="0.065 0.03" pos="0 0 0" zaxis="0 1 0" mass="4"/>
           <geom name="RR_thigh_link" type="capsule" size="0.035" fromto="0 0 0 0 0 -0.35" mass="3.455"/>
           <body name="RR_calf" pos="0 0 -0.35">
             <joint name="RR_calf_joint" axis="0 1 0" range="-2.82 -0.43"/>

@@ -41,7 +41,10 @@
       standing foot's contact reads dist ~ +0.005. The skin catches a landing foot a step earlier: a
       0.3 m drop (2.4 m/s, v*dt = 12 mm per step) penetrates < 8 mm instead of up to ~12-20 mm.
       Foot radius in code = geom_size + geom_margin; foot contact = any contact of the foot geom.
-    - contacts: every robot geom has contype 1 / conaffinity 0, so robot links never collide with
+    - collision set: geoms of class "mass_only" (motors, ballast) carry mass but never collide;
+      each colliding geom costs MuJoCo a heightfield sub-grid scan per step even in the air, and
+      these sit inside or within ~1 cm of a colliding link. The links, base and feet collide.
+    - contacts: every other robot geom has contype 1 / conaffinity 0, so robot links never collide with
       each other (rule: (ct1 & ca2) || (ct2 & ca1)) but collide with any world geom whose
       conaffinity has bit 0 set. The only world geom here is the plane "floor": contype 0,
       conaffinity 1, priority 1 (its friction, solref, solimp are used instead of a mix of the
@@ -74,6 +77,12 @@
       <geom type="sphere" margin="0.005" friction="1 0.005 0.0001" condim="3"
             solref="0.01 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
     </default>
+    <default class="mass_only">
+      <!-- mass and inertia only, no collisions: motors and ballast that sit inside or beside a
+           colliding link. Every colliding geom costs a heightfield test per step, whether or not
+           it touches (see the header). -->
+      <geom contype="0" conaffinity="0"/>
+    </default>
   </default>
 
   <worldbody>
@@ -88,14 +97,14 @@
     <body name="base" pos="0 0 0.468">
       <freejoint name="root"/>
       <geom name="trunk" type="box" size="0.1881 0.04675 0.057" mass="4.769"/>
-      <geom name="trunk_ballast" type="box" size="0.05 0.04 0.04" pos="0.12 0 0" mass="2.152"/>
+      <geom name="trunk_ballast" class="mass_only" type="box" size="0.05 0.04 0.04" pos="0.12 0 0" mass="2.152"/>
 
       <body name="FL_hip" pos="0.1934 0.0465 0">
         <joint name="FL_hip_joint" axis="1 0 0" range="-1.0472 1.0472"/>
         <geom name="FL_hip_geom" type="cylinder" size="0.046 0.03" pos="0 0.04 0" zaxis="0 1 0" mass="0.678"/>
         <body name="FL_thigh" pos="0 0.0955 0">
           <joint name="FL_thigh_joint" axis="0 1 0" range="-1.571 3.491"/>
-          <geom name="FL_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="FL_thigh_motor" class="mass_only" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
           <geom name="FL_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
           <body name="FL_calf" pos="0 0 -0.213">
             <joint name="FL_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
@@ -111,7 +120,7 @@
         <geom name="FR_hip_geom" type="cylinder" size="0.046 0.03" pos="0 -0.04 0" zaxis="0 1 0" mass="0.678"/>
         <body name="FR_thigh" pos="0 -0.0955 0">
           <joint name="FR_thigh_joint" axis="0 1 0" range="-1.571 3.491"/>
-          <geom name="FR_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="FR_thigh_motor" class="mass_only" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
           <geom name="FR_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
           <body name="FR_calf" pos="0 0 -0.213">
             <joint name="FR_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
@@ -127,7 +136,7 @@
         <geom name="RL_hip_geom" type="cylinder" size="0.046 0.03" pos="0 0.04 0" zaxis="0 1 0" mass="0.678"/>
         <body name="RL_thigh" pos="0 0.0955 0">
           <joint name="RL_thigh_joint" axis="0 1 0" range="-0.524 4.538"/>
-          <geom name="RL_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="RL_thigh_motor" class="mass_only" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
           <geom name="RL_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
           <body name="RL_calf" pos="0 0 -0.213">
             <joint name="RL_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>
@@ -143,7 +152,7 @@
         <geom name="RR_hip_geom" type="cylinder" size="0.046 0.03" pos="0 -0.04 0" zaxis="0 1 0" mass="0.678"/>
         <body name="RR_thigh" pos="0 -0.0955 0">
           <joint name="RR_thigh_joint" axis="0 1 0" range="-0.524 4.538"/>
-          <geom name="RR_thigh_motor" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
+          <geom name="RR_thigh_motor" class="mass_only" type="cylinder" size="0.04 0.015" pos="0 0 0" zaxis="0 1 0" mass="0.6"/>
           <geom name="RR_thigh_link" type="capsule" size="0.02" fromto="0 0 0 0 0 -0.213" mass="0.552"/>
           <body name="RR_calf" pos="0 0 -0.213">
             <joint name="RR_calf_joint" axis="0 1 0" range="-2.723 -0.838"/>

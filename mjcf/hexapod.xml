@@ -39,7 +39,10 @@
       standing foot's contact reads dist ~ +0.005. The skin catches a landing foot a step earlier: a
       0.3 m drop (2.4 m/s, v*dt = 12 mm per step) penetrates < 8 mm instead of up to ~12-20 mm.
       Foot radius in code = geom_size + geom_margin; foot contact = any contact of the foot geom.
-    - contacts: every robot geom has contype 1 / conaffinity 0, so robot links never collide with
+    - collision set: geoms of class "mass_only" (motors, ballast) carry mass but never collide;
+      each colliding geom costs MuJoCo a heightfield sub-grid scan per step even in the air, and
+      these sit inside or within ~1 cm of a colliding link. The links, base and feet collide.
+    - contacts: every other robot geom has contype 1 / conaffinity 0, so robot links never collide with
       each other (rule: (ct1 & ca2) || (ct2 & ca1)) but collide with any world geom whose
       conaffinity has bit 0 set. The only world geom here is the plane "floor": contype 0,
       conaffinity 1, priority 1 (its friction, solref, solimp are used instead of a mix of the
@@ -56,9 +59,11 @@
   <compiler angle="radian" inertiafromgeom="true" autolimits="true"/>
   <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>
   <!-- Per-env scratch (contacts, constraints, stack). MuJoCo's default arena is ~14 MB per
-       mjData; standing uses ~50 KB and rough-terrain walking far less than 1 MB, so 1 MB keeps
-       thousands of envs in memory. An overflow is a counted CONTACTFULL/CNSTRFULL warning. -->
-  <size memory="1M"/>
+       mjData; standing uses ~50 KB. 1 MB was too small on the curriculum terrain: a hexapod
+       whose legs and body lie on rough cells made 378 contacts (nefc 1512), and the solver's
+       stack allocation then failed, which MuJoCo treats as a fatal error, not a warning. 4 MB
+       holds ~1,200 contacts; pages the arena never touches stay unallocated. -->
+  <size memory="4M"/>
 
   <default>
     <!-- robot geoms: contype 1 / conaffinity 0, so they never collide with each other but do
@@ -71,6 +76,12 @@
       <!-- sphere size = foot radius - margin: contacts act from 5 mm out (see header) -->
       <geom type="sphere" margin="0.005" friction="1 0.005 0.0001" condim="3"
             solref="0.01 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
+    </default>
+    <default class="mass_only">
+      <!-- mass and inertia only, no collisions: motors and ballast that sit inside or beside a
+           colliding link. Every colliding geom costs a heightfield test per step, whether or not
+           it touches (see the header). -->
+      <geom contype="0" conaffinity="0"/>
     </default>
   </default>
 
@@ -86,22 +97,22 @@
     <body name="base" pos="0 0 0.2808">
       <freejoint name="root"/>
       <geom name="body" type="box" size="0.25 0.15 0.04" mass="2.3"/>
-      <geom name="LF_yaw_motor" type="cylinder" size="0.03 0.03" pos="0.22 0.13 0" mass="0.2"/>
-      <geom name="LM_yaw_motor" type="cylinder" size="0.03 0.03" pos="0 0.15 0" mass="0.2"/>
-      <geom name="LH_yaw_motor" type="cylinder" size="0.03 0.03" pos="-0.22 0.13 0" mass="0.2"/>
-      <geom name="RF_yaw_motor" type="cylinder" size="0.03 0.03" pos="0.22 -0.13 0" mass="0.2"/>
-      <geom name="RM_yaw_motor" type="cylinder" size="0.03 0.03" pos="0 -0.15 0" mass="0.2"/>
-      <geom name="RH_yaw_motor" type="cylinder" size="0.03 0.03" pos="-0.22 -0.13 0" mass="0.2"/>
+      <geom name="LF_yaw_motor" class="mass_only" type="cylinder" size="0.03 0.03" pos="0.22 0.13 0" mass="0.2"/>
+      <geom name="LM_yaw_motor" class="mass_only" type="cylinder" size="0.03 0.03" pos="0 0.15 0" mass="0.2"/>
+      <geom name="LH_yaw_motor" class="mass_only" type="cylinder" size="0.03 0.03" pos="-0.22 0.13 0" mass="0.2"/>
+      <geom name="RF_yaw_motor" class="mass_only" type="cylinder" size="0.03 0.03" pos="0.22 -0.13 0" mass="0.2"/>
+      <geom name="RM_yaw_motor" class="mass_only" type="cylinder" size="0.03 0.03" pos="0 -0.15 0" mass="0.2"/>
+      <geom name="RH_yaw_motor" class="mass_only" type="cylinder" size="0.03 0.03" pos="-0.22 -0.13 0" mass="0.2"/>
 
       <!-- LF: leg frame x points outward (45 deg from body +x), z up -->
       <body name="LF_coxa" pos="0.22 0.13 0" euler="0 0 0.785398">
         <joint name="LF_yaw_joint" axis="0 0 1" range="-0.785 0.785"/>
         <geom name="LF_coxa_link" type="box" size="0.03 0.02 0.015" pos="0.03 0 0" mass="0.05"/>
-        <geom name="LF_pitch_motor" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
+        <geom name="LF_pitch_motor" class="mass_only" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
         <body name="LF_femur" pos="0.06 0 0">
           <joint name="LF_pitch_joint" axis="0 -1 0" range="-1 1.6"/>
           <geom name="LF_femur_link" type="capsule" size="0.018" fromto="0 0 0 0.16 0 0" mass="0.1"/>
-          <geom name="LF_knee_motor" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
+          <geom name="LF_knee_motor" class="mass_only" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
           <body name="LF_tibia" pos="0.16 0 0">
             <joint name="LF_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="LF_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
@@ -115,11 +126,11 @@
       <body name="LM_coxa" pos="0 0.15 0" euler="0 0 1.5708">
         <joint name="LM_yaw_joint" axis="0 0 1" range="-0.785 0.785"/>
         <geom name="LM_coxa_link" type="box" size="0.03 0.02 0.015" pos="0.03 0 0" mass="0.05"/>
-        <geom name="LM_pitch_motor" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
+        <geom name="LM_pitch_motor" class="mass_only" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
         <body name="LM_femur" pos="0.06 0 0">
           <joint name="LM_pitch_joint" axis="0 -1 0" range="-1 1.6"/>
           <geom name="LM_femur_link" type="capsule" size="0.018" fromto="0 0 0 0.16 0 0" mass="0.1"/>
-          <geom name="LM_knee_motor" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
+          <geom name="LM_knee_motor" class="mass_only" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
           <body name="LM_tibia" pos="0.16 0 0">
             <joint name="LM_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="LM_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
@@ -133,11 +144,11 @@
       <body name="LH_coxa" pos="-0.22 0.13 0" euler="0 0 2.35619">
         <joint name="LH_yaw_joint" axis="0 0 1" range="-0.785 0.785"/>
         <geom name="LH_coxa_link" type="box" size="0.03 0.02 0.015" pos="0.03 0 0" mass="0.05"/>
-        <geom name="LH_pitch_motor" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
+        <geom name="LH_pitch_motor" class="mass_only" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
         <body name="LH_femur" pos="0.06 0 0">
           <joint name="LH_pitch_joint" axis="0 -1 0" range="-1 1.6"/>
           <geom name="LH_femur_link" type="capsule" size="0.018" fromto="0 0 0 0.16 0 0" mass="0.1"/>
-          <geom name="LH_knee_motor" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
+          <geom name="LH_knee_motor" class="mass_only" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
           <body name="LH_tibia" pos="0.16 0 0">
             <joint name="LH_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="LH_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
@@ -151,11 +162,11 @@
       <body name="RF_coxa" pos="0.22 -0.13 0" euler="0 0 -0.785398">
         <joint name="RF_yaw_joint" axis="0 0 1" range="-0.785 0.785"/>
         <geom name="RF_coxa_link" type="box" size="0.03 0.02 0.015" pos="0.03 0 0" mass="0.05"/>
-        <geom name="RF_pitch_motor" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
+        <geom name="RF_pitch_motor" class="mass_only" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
         <body name="RF_femur" pos="0.06 0 0">
           <joint name="RF_pitch_joint" axis="0 -1 0" range="-1 1.6"/>
           <geom name="RF_femur_link" type="capsule" size="0.018" fromto="0 0 0 0.16 0 0" mass="0.1"/>
-          <geom name="RF_knee_motor" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
+          <geom name="RF_knee_motor" class="mass_only" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
           <body name="RF_tibia" pos="0.16 0 0">
             <joint name="RF_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="RF_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
@@ -169,11 +180,11 @@
       <body name="RM_coxa" pos="0 -0.15 0" euler="0 0 -1.5708">
         <joint name="RM_yaw_joint" axis="0 0 1" range="-0.785 0.785"/>
         <geom name="RM_coxa_link" type="box" size="0.03 0.02 0.015" pos="0.03 0 0" mass="0.05"/>
-        <geom name="RM_pitch_motor" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
+        <geom name="RM_pitch_motor" class="mass_only" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
         <body name="RM_femur" pos="0.06 0 0">
           <joint name="RM_pitch_joint" axis="0 -1 0" range="-1 1.6"/>
           <geom name="RM_femur_link" type="capsule" size="0.018" fromto="0 0 0 0.16 0 0" mass="0.1"/>
-          <geom name="RM_knee_motor" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
+          <geom name="RM_knee_motor" class="mass_only" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
           <body name="RM_tibia" pos="0.16 0 0">
             <joint name="RM_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="RM_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>
@@ -187,11 +198,11 @@
       <body name="RH_coxa" pos="-0.22 -0.13 0" euler="0 0 -2.35619">
         <joint name="RH_yaw_joint" axis="0 0 1" range="-0.785 0.785"/>
         <geom name="RH_coxa_link" type="box" size="0.03 0.02 0.015" pos="0.03 0 0" mass="0.05"/>
-        <geom name="RH_pitch_motor" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
+        <geom name="RH_pitch_motor" class="mass_only" type="cylinder" size="0.03 0.025" pos="0.06 0 0" zaxis="0 1 0" mass="0.2"/>
         <body name="RH_femur" pos="0.06 0 0">
           <joint name="RH_pitch_joint" axis="0 -1 0" range="-1 1.6"/>
           <geom name="RH_femur_link" type="capsule" size="0.018" fromto="0 0 0 0.16 0 0" mass="0.1"/>
-          <geom name="RH_knee_motor" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
+          <geom name="RH_knee_motor" class="mass_only" type="cylinder" size="0.028 0.022" pos="0.16 0 0" zaxis="0 1 0" mass="0.25"/>
           <body name="RH_tibia" pos="0.16 0 0">
             <joint name="RH_knee_joint" axis="0 -1 0" range="-2.8 0.5"/>
             <geom name="RH_tibia_link" type="capsule" size="0.014" fromto="0 0 0 0.24 0 0" mass="0.12"/>

@@ -118,6 +118,8 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
         "--terrain",
         "terrains/curriculum.toml",
         "--random-actions",
+        "--rounds",
+        "3",
     ]);
     assert!(
         out.status.success(),
@@ -130,13 +132,24 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
         "env_steps_per_s",
         "raw_physics_steps_per_s",
         "overhead_ratio",
+        "overhead_ratio_median_round",
         "threads",
         "envs",
         "bytes_per_env",
+        "model_pool_bytes",
     ] {
         assert!(report.get(key).is_some(), "{key} missing in {report}");
     }
     assert!(report["overhead_ratio"].as_f64().unwrap() > 0.0);
+    assert_eq!(report["overhead_ratio_rounds"].as_array().unwrap().len(), 3);
+    // Each env's share of the randomized model pool counts: every pool model holds its own copy
+    // of the curriculum heightfield (3440 x 2160 f32 = 29.7 MB), shared by 4 envs here.
+    let hfield = 3440.0 * 2160.0 * 4.0;
+    let per_env = report["bytes_per_env"].as_f64().unwrap();
+    let raw = report["raw_bytes_per_env"].as_f64().unwrap();
+    let pool = report["model_pool_bytes"].as_f64().unwrap();
+    assert!(pool >= hfield, "{report}");
+    assert!((per_env - raw - pool / 4.0).abs() < 1e4, "{report}");
 }
 
 /// Issue 6's fast end-to-end check through the binary: train 2 iterations of a tiny config,

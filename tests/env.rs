@@ -186,6 +186,46 @@ fn timeouts_are_flagged_and_terminal_states_kept() {
 }
 
 #[test]
+fn random_episode_progress_spreads_the_timeouts() {
+    let mut cfg = small(64);
+    cfg.episode_length_s = 0.4; // 20 policy steps
+    cfg.randomization.enabled = false;
+    let mut e = env("hexapod", None, cfg.clone(), 2);
+    e.randomize_episode_progress();
+    let zeros = vec![0.0; e.num_envs() * e.num_actions()];
+    let mut ended_per_step = Vec::new();
+    let mut first_end = vec![None; e.num_envs()];
+    for step in 0..20 {
+        e.step(&zeros);
+        ended_per_step.push(e.buffers.dones.iter().filter(|d| **d).count());
+        for (i, done) in e.buffers.dones.iter().enumerate() {
+            if *done && first_end[i].is_none() {
+                first_end[i] = Some(step);
+            }
+        }
+    }
+    // Every env's first episode ends within one episode length, exactly once, and the ends
+    // spread: 64 envs over 20 steps average 3.2 per step, while without the draw all 64 end in
+    // the same step.
+    assert!(first_end.iter().all(Option::is_some), "{first_end:?}");
+    assert_eq!(ended_per_step.iter().sum::<usize>(), 64);
+    assert!(
+        *ended_per_step.iter().max().unwrap() <= 12,
+        "{ended_per_step:?}"
+    );
+    let distinct: std::collections::BTreeSet<_> = first_end.iter().collect();
+    assert!(distinct.len() >= 10, "{first_end:?}");
+    // The draw comes from each env's own stream: the same for any thread count.
+    let mut one = env("hexapod", None, cfg, 1);
+    one.randomize_episode_progress();
+    for _ in 0..20 {
+        one.step(&zeros);
+    }
+    assert_eq!(one.counters.timeouts, e.counters.timeouts);
+    assert_eq!(one.buffers.actor_obs, e.buffers.actor_obs);
+}
+
+#[test]
 fn a_physics_blow_up_resets_that_env_and_is_counted() {
     let mut e = env("hexapod", None, small(4), 2);
     let zeros = vec![0.0; e.num_envs() * e.num_actions()];

@@ -60,13 +60,16 @@ fn every_robot_loads_with_the_mass_in_its_header() {
     }
 }
 
-/// Thousands of envs must fit in memory: each model caps MuJoCo's per-data arena.
+/// Thousands of envs must fit in memory: each model caps MuJoCo's per-data arena (1 MB for the
+/// quadrupeds, 4 MB for the hexapod, whose legs can make ~400 contacts on rough cells). The
+/// arena is address space: pages MuJoCo never touches stay unallocated (512 hexapod datas held
+/// 129 MB resident, `/usr/bin/time -v gaitforge bench sim --raw --robot hexapod --envs 512`).
 #[test]
 fn every_robot_data_block_stays_small() {
     for name in ROBOTS {
         let robot = load(name);
         let bytes = Data::new(&robot.model).bytes();
-        assert!(bytes < 2 << 20, "{name}: {bytes} bytes per mjData");
+        assert!(bytes < 5 << 20, "{name}: {bytes} bytes per mjData");
     }
 }
 

@@ -5,4 +5,4 @@ mod sim_env;
 mod sim_raw;
 
 pub use sim_env::{EnvSimOptions, env_sim_bench};
-pub use sim_raw::{RawSimOptions, raw_sim_bench};
+pub use sim_raw::{RawSimOptions, RawStepper, raw_sim_bench};

@@ -5,16 +5,20 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 
-use super::{RawSimOptions, raw_sim_bench};
+use super::RawStepper;
 use crate::env::{EnvConfig, VecEnv};
+use crate::mj::Model;
+use crate::robot::Robot;
 
 /// Options of `gaitforge bench sim` (the full environment).
 #[derive(Debug, Clone)]
 pub struct EnvSimOptions {
     pub envs: usize,
     pub threads: usize,
-    /// Measure each side for at least this long, s.
+    /// Measure each side for at least this long in all, s.
     pub seconds: f64,
+    /// Alternate env and raw slices this many times (each side gets `seconds / rounds`).
+    pub rounds: usize,
     /// Uniform random actions in [-1, 1] instead of zeros.
     pub random_actions: bool,
     /// `key=value` overrides of the env config (e.g. `randomization.enabled=false`).
@@ -22,7 +26,7 @@ pub struct EnvSimOptions {
 }
 
 /// Steps the full env (PD, physics, state capture, rewards, resets, observations) and, in the
-/// same run, raw MuJoCo stepping of the same model with the same substeps.
+/// same run, raw MuJoCo stepping of the same models and states with the same substeps.
 pub fn env_sim_bench(
     robot_config: &Path,
     terrain: Option<&Path>,
@@ -54,27 +58,53 @@ pub fn env_sim_bench(
     for b in batches.iter().take(4) {
         env.step(b);
     }
-    let start = Instant::now();
-    let mut steps = 0usize;
-    while start.elapsed().as_secs_f64() < opts.seconds || steps < 3 {
-        env.step(&batches[steps % batches.len()]);
-        steps += 1;
-    }
-    let elapsed = start.elapsed().as_secs_f64();
-    let env_steps_per_s = (steps * env.num_envs()) as f64 / elapsed;
-    let env_physics_per_s = env_steps_per_s * decimation as f64;
 
-    let raw = raw_sim_bench(
-        env.robot(),
-        &RawSimOptions {
-            envs: opts.envs,
-            threads: opts.threads,
-            substeps: decimation,
-            seconds: opts.seconds,
-            origins: (0..env.num_envs()).map(|i| env.spawn_origin(i)).collect(),
-        },
-    )?;
-    let raw_per_s = raw["physics_steps_per_s"].as_f64().unwrap_or(f64::NAN);
+    // The raw side steps copies of the env's own MuJoCo states with the env's own (randomized)
+    // models, so both sides simulate the same robots on the same ground: the ratio is the cost
+    // of everything the env adds to MuJoCo (PD per substep, state capture, rewards, resets,
+    // observations). The two sides alternate in short slices, so a change in machine load hits
+    // both alike.
+    let pool = env.model_pool();
+    let models: Vec<&Model> = pool.iter().map(|v| &v.model).collect();
+    let instances = (0..env.num_envs())
+        .map(|i| {
+            let m = env.variant_index(i);
+            (m, env.data(i).duplicate(models[m]))
+        })
+        .collect();
+    // The PD law needs only the robot's joint layout and gains, the same in every model.
+    let robot = Robot::load(robot_config)?;
+    let mut raw = RawStepper::new(&robot, models, instances, opts.threads, decimation)?;
+    for _ in 0..4 {
+        raw.batch();
+    }
+    let rounds = opts.rounds.max(1);
+    let slice = opts.seconds / rounds as f64;
+    let (mut env_steps, mut env_time) = (0usize, 0.0f64);
+    let (mut raw_steps, mut raw_time) = (0u64, 0.0f64);
+    let mut round_ratios = Vec::with_capacity(rounds);
+    for _ in 0..rounds {
+        let start = Instant::now();
+        let mut steps = 0usize;
+        while steps == 0 || start.elapsed().as_secs_f64() < slice {
+            env.step(&batches[steps % batches.len()]);
+            steps += 1;
+        }
+        let e_time = start.elapsed().as_secs_f64();
+        let (r_steps, r_time) = raw.run_for(slice);
+        let e_rate = (steps * env.num_envs() * decimation) as f64 / e_time;
+        round_ratios.push(e_rate / (r_steps as f64 / r_time));
+        env_steps += steps;
+        env_time += e_time;
+        raw_steps += r_steps;
+        raw_time += r_time;
+    }
+    let env_steps_per_s = (env_steps * env.num_envs()) as f64 / env_time;
+    let env_physics_per_s = env_steps_per_s * decimation as f64;
+    let raw_per_s = raw_steps as f64 / raw_time;
+    let mut sorted = round_ratios.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median_ratio = sorted[sorted.len() / 2];
     Ok(json!({
         "bench": "sim_env",
         "robot": env.robot().config.name,
@@ -83,13 +113,19 @@ pub fn env_sim_bench(
         "threads": opts.threads,
         "decimation": decimation,
         "random_actions": opts.random_actions,
-        "policy_steps": steps * env.num_envs(),
-        "seconds": elapsed,
+        "policy_steps": env_steps * env.num_envs(),
+        "seconds": env_time,
+        "raw_seconds": raw_time,
+        "rounds": rounds,
         "env_steps_per_s": env_steps_per_s,
         "env_physics_steps_per_s": env_physics_per_s,
         "raw_physics_steps_per_s": raw_per_s,
         "overhead_ratio": env_physics_per_s / raw_per_s,
+        "overhead_ratio_median_round": median_ratio,
+        "overhead_ratio_rounds": round_ratios,
         "bytes_per_env": env.bytes_per_env(),
+        "raw_bytes_per_env": raw.bytes_per_instance(),
+        "model_pool_bytes": pool.iter().map(|v| v.model.bytes()).sum::<usize>(),
         "episodes": env.counters.episodes,
         "physics_blowups": env.counters.physics_blowups,
         "env_overrides": opts.overrides,

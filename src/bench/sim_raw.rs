@@ -4,7 +4,7 @@ use rayon::prelude::*;
 use serde_json::json;
 
 use crate::control::PdController;
-use crate::mj::{self, Data};
+use crate::mj::{self, Data, Model};
 use crate::robot::Robot;
 
 /// Options of `gaitforge bench sim --raw`.
@@ -16,10 +16,6 @@ pub struct RawSimOptions {
     pub substeps: usize,
     /// Measure for at least this long, s.
     pub seconds: f64,
-    /// Spawn points (world; z is the ground there), cycled over the instances; empty = the
-    /// world origin. The env bench passes its own spawn points so both sides touch the same
-    /// terrain.
-    pub origins: Vec<[f64; 3]>,
 }
 
 impl Default for RawSimOptions {
@@ -29,64 +25,131 @@ impl Default for RawSimOptions {
             threads: 1,
             substeps: 4,
             seconds: 3.0,
-            origins: Vec::new(),
         }
     }
 }
 
-/// Steps `envs` data instances of one shared model in rayon-parallel batches, each holding its
-/// nominal pose under the PD controller, and reports physics steps per second.
-pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serde_json::Value> {
-    anyhow::ensure!(opts.envs > 0, "--envs must be at least 1");
-    anyhow::ensure!(opts.threads > 0, "--threads must be at least 1");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
-        .build()?;
-    let pd = PdController::nominal(robot);
-    let targets = robot.config.nominal_pose.clone();
-    let model = &robot.model;
-    let mut datas: Vec<Data> = (0..opts.envs)
-        .map(|i| {
-            let mut d = Data::new(model);
-            let o = if opts.origins.is_empty() {
-                [0.0; 3]
-            } else {
-                opts.origins[i % opts.origins.len()]
-            };
-            // Spread envs so none share a contact configuration bit for bit.
-            robot.place_standing(&mut d, [o[0], o[1]], o[2] + 0.001 * (i % 7) as f64);
-            d
+/// Data instances stepped in rayon-parallel batches under a PD controller holding the nominal
+/// pose: MuJoCo and the PD law, nothing else. Each instance steps with its own model from
+/// `models` (the env bench passes the env's randomized pool).
+pub struct RawStepper<'a> {
+    robot: &'a Robot,
+    models: Vec<&'a Model>,
+    /// (index into `models`, data).
+    instances: Vec<(usize, Data)>,
+    pd: PdController,
+    substeps: usize,
+    chunk: usize,
+    pool: rayon::ThreadPool,
+}
+
+impl<'a> RawStepper<'a> {
+    pub fn new(
+        robot: &'a Robot,
+        models: Vec<&'a Model>,
+        instances: Vec<(usize, Data)>,
+        threads: usize,
+        substeps: usize,
+    ) -> anyhow::Result<RawStepper<'a>> {
+        anyhow::ensure!(!instances.is_empty(), "--envs must be at least 1");
+        anyhow::ensure!(threads > 0, "--threads must be at least 1");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        // Instances per rayon task: enough to amortize scheduling, few enough to balance.
+        let chunk = (instances.len() / (threads * 8)).max(1);
+        Ok(RawStepper {
+            pd: PdController::nominal(robot),
+            robot,
+            models,
+            instances,
+            substeps,
+            chunk,
+            pool,
         })
-        .collect();
-    // Envs per rayon task: enough to amortize scheduling, few enough to balance the load.
-    let chunk = (opts.envs / (opts.threads * 8)).max(1);
-    let batch = |datas: &mut [Data]| {
-        pool.install(|| {
-            datas.par_chunks_mut(chunk).for_each(|chunk| {
-                for d in chunk {
-                    for _ in 0..opts.substeps {
-                        pd.apply(robot, &targets, d);
+    }
+
+    /// One batch: every instance advances `substeps` physics steps.
+    pub fn batch(&mut self) {
+        let (robot, models, pd, substeps) = (self.robot, &self.models, &self.pd, self.substeps);
+        let targets = &robot.config.nominal_pose;
+        let chunk = self.chunk;
+        let instances = &mut self.instances;
+        self.pool.install(|| {
+            instances.par_chunks_mut(chunk).for_each(|chunk| {
+                for (m, d) in chunk {
+                    let model = models[*m];
+                    for _ in 0..substeps {
+                        pd.apply(robot, targets, d);
                         d.step(model);
                     }
                 }
             })
         })
-    };
+    }
+
+    /// Physics steps of one batch.
+    pub fn steps_per_batch(&self) -> usize {
+        self.instances.len() * self.substeps
+    }
+
+    /// Batches for at least `seconds` (and at least one): (physics steps, elapsed s).
+    pub fn run_for(&mut self, seconds: f64) -> (u64, f64) {
+        let start = Instant::now();
+        let mut batches = 0u64;
+        while batches == 0 || start.elapsed().as_secs_f64() < seconds {
+            self.batch();
+            batches += 1;
+        }
+        (
+            batches * self.steps_per_batch() as u64,
+            start.elapsed().as_secs_f64(),
+        )
+    }
+
+    /// Steps that MuJoCo flagged as unstable (bad qacc) over all instances.
+    pub fn unstable_steps(&self) -> u32 {
+        self.instances
+            .iter()
+            .map(|(_, d)| d.warning_count(mj::Warning::BadQacc))
+            .sum()
+    }
+
+    pub fn bytes_per_instance(&self) -> usize {
+        self.instances[0].1.bytes()
+    }
+
+    pub fn arena_high_water(&self) -> usize {
+        self.instances
+            .iter()
+            .map(|(_, d)| d.arena_high_water())
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// Steps `envs` data instances of the robot's own model (its flat floor), each standing under
+/// the PD controller, and reports physics steps per second.
+pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serde_json::Value> {
+    let instances = (0..opts.envs)
+        .map(|i| {
+            let mut d = Data::new(&robot.model);
+            // Spread envs so none share a contact configuration bit for bit.
+            robot.place_standing(&mut d, [0.0, 0.0], 0.001 * (i % 7) as f64);
+            (0, d)
+        })
+        .collect();
+    let mut stepper = RawStepper::new(
+        robot,
+        vec![&robot.model],
+        instances,
+        opts.threads,
+        opts.substeps,
+    )?;
     for _ in 0..10 {
-        batch(&mut datas);
+        stepper.batch();
     }
-    let start = Instant::now();
-    let mut batches = 0u64;
-    while start.elapsed().as_secs_f64() < opts.seconds || batches < 3 {
-        batch(&mut datas);
-        batches += 1;
-    }
-    let elapsed = start.elapsed().as_secs_f64();
-    let steps = batches * (opts.envs * opts.substeps) as u64;
-    let unstable: u32 = datas
-        .iter()
-        .map(|d| d.warning_count(mj::Warning::BadQacc))
-        .sum();
+    let (steps, elapsed) = stepper.run_for(opts.seconds);
     Ok(json!({
         "bench": "sim_raw",
         "robot": robot.config.name,
@@ -96,9 +159,9 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
         "physics_steps": steps,
         "seconds": elapsed,
         "physics_steps_per_s": steps as f64 / elapsed,
-        "bytes_per_env": datas[0].bytes(),
-        "arena_high_water_bytes": datas.iter().map(Data::arena_high_water).max().unwrap_or(0),
-        "unstable_steps": unstable,
+        "bytes_per_env": stepper.bytes_per_instance(),
+        "arena_high_water_bytes": stepper.arena_high_water(),
+        "unstable_steps": stepper.unstable_steps(),
         "mujoco_version": mj::linked_version_string(),
     }))
 }

@@ -34,6 +34,10 @@ pub struct SimArgs {
     /// Minimum measuring time, s.
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
+    /// Alternate env and raw measuring slices this many times (the env bench), so load
+    /// changes on a shared machine hit both sides alike.
+    #[arg(long, default_value_t = 6)]
+    pub rounds: usize,
     /// Terrain preset (the env bench; default: the robot's flat floor).
     #[arg(long, value_name = "PRESET.toml")]
     pub terrain: Option<std::path::PathBuf>,
@@ -65,7 +69,6 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     threads: args.threads,
                     substeps: args.substeps,
                     seconds: args.seconds,
-                    origins: Vec::new(),
                 };
                 eprintln!(
                     "stepping {} x {} raw for {:.1} s with {} thread(s)...",
@@ -77,11 +80,12 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     envs: args.envs,
                     threads: args.threads,
                     seconds: args.seconds,
+                    rounds: args.rounds,
                     random_actions: args.random_actions,
                     overrides: args.overrides.clone(),
                 };
                 eprintln!(
-                    "stepping {} envs of {} for {:.1} s, then raw MuJoCo for as long, with {} thread(s)...",
+                    "stepping {} envs of {} and raw MuJoCo, {:.1} s each in alternating slices, with {} thread(s)...",
                     opts.envs, args.robot, opts.seconds, opts.threads
                 );
                 env_sim_bench(&path, args.terrain.as_deref(), &opts)

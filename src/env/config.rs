@@ -165,6 +165,9 @@ pub struct RewardScales {
     pub feet_contact_forces: f64,
     /// Stage 1: sum (1 - C_i) exp(-|F_i|^2 / sigma_cf).
     pub swing_force_tracking: f64,
+    /// Stage 1: sum C_i (1 - exp(-|F_i|^2 / sigma_cf)): load on the feet meant to stand (ours;
+    /// off by default, the stage-1 configs turn it on).
+    pub stance_force_tracking: f64,
     /// Stage 1: sum C_i exp(-|v_xy,i|^2 / sigma_cv).
     pub stance_velocity_tracking: f64,
     /// Stage 1: sum |p_des,xy - p_xy|^2 (Raibert heuristic).
@@ -195,6 +198,7 @@ impl Default for RewardScales {
             dof_vel_limits: -0.1,
             feet_contact_forces: -0.02,
             swing_force_tracking: 4.0,
+            stance_force_tracking: 0.0,
             stance_velocity_tracking: 4.0,
             raibert_footswing: -10.0,
             swing_height: -2.0,

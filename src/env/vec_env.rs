@@ -3,7 +3,9 @@
 //! that ended.
 
 use std::path::Path;
+use std::sync::Arc;
 
+use rand::RngExt;
 use rayon::prelude::*;
 
 use super::env_slot::{EnvSlot, EpisodeEnd, EpisodeSummary, StepContext};
@@ -30,7 +32,7 @@ enum Ground {
 struct Shared {
     robot: Robot,
     cfg: EnvConfig,
-    pool: Vec<ModelVariant>,
+    pool: Arc<Vec<ModelVariant>>,
     ground: Ground,
     scan: HeightScan,
     term_scales: Vec<f64>,
@@ -172,7 +174,7 @@ impl VecEnv {
             }
         };
         let scan = HeightScan::new(&scan_cfg);
-        let pool = build_model_pool(&robot, &cfg.randomization, cfg.seed);
+        let pool = Arc::new(build_model_pool(&robot, &cfg.randomization, cfg.seed));
         let policy_dt = robot.model.timestep() * cfg.decimation as f64;
         let term_scales = REWARD_TERMS
             .iter()
@@ -287,10 +289,20 @@ impl VecEnv {
             .as_ref()
             .map_or_else(Vec::new, Curriculum::mean_level_per_type)
     }
-    /// Bytes of simulation state per env (its mjData) plus its share of the model pool.
+    /// Bytes of simulation state per env: its mjData and slot, plus its share of the model
+    /// pool (each pool model holds its own copy of the terrain heightfield).
     pub fn bytes_per_env(&self) -> usize {
         let data = self.slots.first().map_or(0, |s| s.data.bytes());
-        data + std::mem::size_of::<EnvSlot>()
+        let pool: usize = self.shared.pool.iter().map(|v| v.model.bytes()).sum();
+        data + std::mem::size_of::<EnvSlot>() + pool / self.slots.len().max(1)
+    }
+    /// The randomized model pool the envs step with (shared, read-only).
+    pub fn model_pool(&self) -> Arc<Vec<ModelVariant>> {
+        Arc::clone(&self.shared.pool)
+    }
+    /// Index into [`VecEnv::model_pool`] of the model env `i` steps with.
+    pub fn variant_index(&self, i: usize) -> usize {
+        self.slots[i].variant
     }
     /// The MuJoCo data of env `i` (read-only).
     pub fn data(&self, i: usize) -> &Data {
@@ -336,6 +348,15 @@ impl VecEnv {
         });
         self.tracking_sums.fill(0.0);
         self.observe_all();
+    }
+
+    /// Moves every env to a random step of its running episode, drawn from its own stream, so
+    /// the envs' timeouts (and resets) spread evenly instead of all falling in one step.
+    pub fn randomize_episode_progress(&mut self) {
+        let max = self.max_episode_steps();
+        for slot in &mut self.slots {
+            slot.episode_step = slot.rng.random_range(0..max.max(1));
+        }
     }
 
     /// One policy step for every env. `actions` is `[N, num_actions]`, row-major. Results are

@@ -297,6 +297,10 @@ impl Model {
     pub fn nkey(&self) -> usize {
         self.raw().nkey as usize
     }
+    /// Bytes of the model's buffer (every array, heightfields included).
+    pub fn bytes(&self) -> usize {
+        self.raw().nbuffer.max(0) as usize
+    }
 
     /// Simulation timestep in seconds.
     pub fn timestep(&self) -> f64 {

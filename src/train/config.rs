@@ -22,6 +22,10 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Write a checkpoint every this many iterations (and at the end).
     pub checkpoint_every: usize,
+    /// Start every env at a random point of its first episode (rsl_rl's
+    /// `init_at_random_ep_len`), so resets spread over the iterations instead of every env
+    /// timing out in the same step; each iteration then reports finished episodes.
+    pub random_initial_episode_progress: bool,
     pub env: EnvConfig,
     pub ppo: PpoConfig,
     pub policy: ActorCriticConfig,
@@ -36,6 +40,7 @@ impl Default for TrainConfig {
             threads: 0,
             seed: 1,
             checkpoint_every: 50,
+            random_initial_episode_progress: true,
             env: EnvConfig::default(),
             ppo: PpoConfig::default(),
             policy: ActorCriticConfig::default(),

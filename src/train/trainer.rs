@@ -78,6 +78,9 @@ fn run(
         cfg.threads,
     )
     .with_context(|| format!("building the environment for {}", robot_path.display()))?;
+    if cfg.random_initial_episode_progress {
+        env.randomize_episode_progress();
+    }
     let (obs_dim, critic_dim, act_dim) = (
         env.actor_layout.size,
         env.critic_layout.size,

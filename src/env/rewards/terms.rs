@@ -76,6 +76,11 @@ pub const REWARD_TERMS: &[RewardTerm] = &[
         value: swing_force_tracking,
     },
     RewardTerm {
+        name: "stance_force_tracking",
+        scale: |s| s.stance_force_tracking,
+        value: stance_force_tracking,
+    },
+    RewardTerm {
         name: "stance_velocity_tracking",
         scale: |s| s.stance_velocity_tracking,
         value: stance_velocity_tracking,
@@ -186,6 +191,18 @@ pub fn swing_force_tracking(r: &RewardInput) -> f64 {
         .iter()
         .zip(r.desired_contact)
         .map(|(f, c)| (1.0 - c) * (-norm_sq(f) / r.sigma_force).exp())
+        .sum()
+}
+
+/// sum C_i (1 - exp(-|F_i|^2 / sigma_cf)): feet meant to stand carry load. The mirror of
+/// swing_force_tracking (ours, not Walk These Ways'): without it a foot in the air during its
+/// stance phase costs nothing, and a light robot learns to hop through most of each stance.
+pub fn stance_force_tracking(r: &RewardInput) -> f64 {
+    r.state
+        .foot_force
+        .iter()
+        .zip(r.desired_contact)
+        .map(|(f, c)| c * (1.0 - (-norm_sq(f) / r.sigma_force).exp()))
         .sum()
 }
 
@@ -354,6 +371,8 @@ mod tests {
         let r = input(&c);
         // Foot 1 swings (C = 0) with no force: exp(0) = 1; foot 2 stands: weight 0.
         close(swing_force_tracking(&r), 1.0);
+        // Foot 2 stands (C = 1) with |F|^2 = 25 N^2, sigma 100: 1 - exp(-0.25); foot 1 swings.
+        close(stance_force_tracking(&r), 1.0 - (-0.25f64).exp());
         // Foot 2 stands (C = 1) still: exp(0) = 1; foot 1 swings: weight 0.
         close(stance_velocity_tracking(&r), 1.0);
         // Foot 1 at (0.2, 0.1) from the base vs (0.25, 0.1); foot 2 at (-0.2, -0.1) exact.
