@@ -165,8 +165,8 @@ pub struct RewardScales {
     pub feet_contact_forces: f64,
     /// Stage 1: sum (1 - C_i) exp(-|F_i|^2 / sigma_cf).
     pub swing_force_tracking: f64,
-    /// Stage 1: sum C_i (1 - exp(-|F_i|^2 / sigma_cf)): load on the feet meant to stand (ours;
-    /// off by default, the stage-1 configs turn it on).
+    /// Stage 1: sum C_i (1 - exp(-|F_i|^2 / sigma_cf)): load on the feet meant to stand (ours,
+    /// off by default; what 4.0 did to the hexapod: policies/hexapod_stage1/README.md).
     pub stance_force_tracking: f64,
     /// Stage 1: sum C_i exp(-|v_xy,i|^2 / sigma_cv).
     pub stance_velocity_tracking: f64,
