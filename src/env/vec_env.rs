@@ -252,7 +252,7 @@ impl VecEnv {
     }
 
     /// Where env `env`'s next episode spawns (world; z is the ground there).
-    pub fn spawn_origin(&self, env: usize) -> [f64; 3] {
+    fn spawn_origin(&self, env: usize) -> [f64; 3] {
         self.curriculum.as_ref().map_or([0.0; 3], |c| c.origin(env))
     }
 
