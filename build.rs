@@ -29,6 +29,16 @@ fn main() {
         fail(&why);
     }
 
+    // The C half of the fatal-error guard (src/mj/fatal_guard.c): a static library that must
+    // come before libmujoco on the link line, since it calls into it.
+    println!("cargo:rerun-if-changed=src/mj/fatal_guard.c");
+    cc::Build::new()
+        .file("src/mj/fatal_guard.c")
+        .include(dir.join("include"))
+        .std("c11")
+        .warnings(true)
+        .compile("gaitforge_fatal_guard");
+
     // The wheel ships only the versioned file name, so link it verbatim and find it at run time
     // through an rpath (no LD_LIBRARY_PATH needed).
     println!("cargo:rustc-link-search=native={}", lib_dir.display());

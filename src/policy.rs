@@ -119,10 +119,12 @@ fn lift_directions(robot: &Robot) -> Vec<Vec<(usize, f64)>> {
             }
             let q0 = data.qpos()[slot.qpos_adr];
             data.qpos_mut()[slot.qpos_adr] = q0 + eps;
-            data.forward(model);
+            data.forward(model)
+                .expect("forward pass at a fixed, contact-free pose");
             let dz = (height(&data, site) - z0) / eps;
             data.qpos_mut()[slot.qpos_adr] = q0;
-            data.forward(model);
+            data.forward(model)
+                .expect("forward pass at a fixed, contact-free pose");
             grad.push((j, dz));
         }
         // Steepest ascent: dq = grad / |grad|^2 per metre; in actions, / action_scale.
@@ -202,7 +204,7 @@ mod tests {
             let slot = robot.joints[j];
             data.qpos_mut()[slot.qpos_adr] += 0.01 * per_metre * robot.config.action_scale;
         }
-        data.forward(&robot.model);
+        data.forward(&robot.model).unwrap();
         let dz = data.site_xpos()[site][2] - z0;
         assert!((dz - 0.01).abs() < 1e-3, "dz {dz}");
     }

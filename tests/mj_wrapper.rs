@@ -79,14 +79,14 @@ fn unknown_names_are_errors_not_panics() {
 fn free_fall_follows_the_analytic_parabola() {
     let m = box_model();
     let mut d = Data::new(&m);
-    d.forward(&m);
+    d.forward(&m).unwrap();
     let ball = m.id(ObjKind::Body, "ball").unwrap();
     let z0 = d.xpos()[ball][2];
     let steps = 250;
     for _ in 0..steps {
-        d.step(&m);
+        d.step(&m).unwrap();
     }
-    d.forward(&m);
+    d.forward(&m).unwrap();
     let t = steps as f64 * m.timestep();
     let expected = z0 - 0.5 * 9.81 * t * t;
     // Semi-implicit Euler overshoots by g*dt*t/2 at most.
@@ -105,9 +105,9 @@ fn resting_contact_forces_balance_gravity() {
     let m = box_model();
     let mut d = Data::new(&m);
     for _ in 0..1000 {
-        d.step(&m);
+        d.step(&m).unwrap();
     }
-    d.forward(&m);
+    d.forward(&m).unwrap();
     let box_geom = m.id(ObjKind::Geom, "box_geom").unwrap();
     let mut normal = 0.0;
     let mut deepest: f64 = 0.0;
@@ -131,7 +131,7 @@ fn resting_contact_forces_balance_gravity() {
 fn rays_hit_the_floor_at_the_analytic_distance() {
     let m = box_model();
     let mut d = Data::new(&m);
-    d.forward(&m);
+    d.forward(&m).unwrap();
     let floor = m.id(ObjKind::Geom, "floor").unwrap();
     let (dist, geom) = d
         .ray(&m, [2.0, 1.0, 1.0], [0.0, 0.0, -1.0], None, true, None)
@@ -151,13 +151,13 @@ fn state_round_trip_reproduces_the_trajectory_bit_for_bit() {
     d.qvel_mut()[0] = 0.7;
     d.qvel_mut()[5] = 3.0;
     for _ in 0..50 {
-        d.step(&m);
+        d.step(&m).unwrap();
     }
     let n = Data::state_size(&m, StateSpec::Integration);
     let mut saved = vec![0.0; n];
     d.state(&m, StateSpec::Integration, &mut saved).unwrap();
     for _ in 0..200 {
-        d.step(&m);
+        d.step(&m).unwrap();
     }
     let first: Vec<f64> = d.qpos().to_vec();
     let mut replay = Data::new(&m);
@@ -165,7 +165,7 @@ fn state_round_trip_reproduces_the_trajectory_bit_for_bit() {
         .set_state(&m, StateSpec::Integration, &saved)
         .unwrap();
     for _ in 0..200 {
-        replay.step(&m);
+        replay.step(&m).unwrap();
     }
     assert_eq!(bits(replay.qpos()), bits(&first));
     let err = replay
@@ -184,4 +184,64 @@ fn data_is_send_and_model_is_sync() {
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Many boxes created inside one another: hundreds of contacts in a tiny arena. MuJoCo's
+/// solver then cannot allocate its stack, a fatal `mju_error` that by default exits the process.
+fn overflowing_pile() -> Model {
+    let mut xml =
+        String::from("<mujoco><size memory='64K'/><worldbody><geom type='plane' size='5 5 0.1'/>");
+    for i in 0..40 {
+        xml += &format!(
+            "<body pos='{} 0 0.1'><freejoint/><geom type='box' size='0.1 0.1 0.1'/></body>",
+            0.001 * i as f64
+        );
+    }
+    xml += "</worldbody></mujoco>";
+    Model::from_xml_str(&xml, "pile.xml").expect("pile loads")
+}
+
+#[test]
+fn a_fatal_mujoco_error_is_an_error_not_an_exit() {
+    let m = overflowing_pile();
+    let mut d = Data::new(&m);
+    let err = (0..10)
+        .find_map(|_| d.step(&m).err())
+        .expect("the pile overflows MuJoCo's arena");
+    assert!(matches!(err, MjError::Fatal { .. }), "{err}");
+    // MuJoCo's own words, e.g. "mj_stackAlloc: out of memory, stack overflow (...)".
+    let text = err.to_string().to_lowercase();
+    assert!(text.contains("stack") || text.contains("memory"), "{err}");
+    assert!(d.needs_reset());
+    // Until a reset the block refuses to step (its stack marks are unbalanced).
+    assert!(matches!(d.step(&m), Err(MjError::Fatal { .. })));
+    d.reset(&m);
+    assert!(!d.needs_reset());
+    // The process goes on, and other data blocks step normally.
+    let b = box_model();
+    let mut healthy = Data::new(&b);
+    for _ in 0..100 {
+        healthy.step(&b).unwrap();
+    }
+}
+
+#[test]
+fn fatal_errors_on_parallel_threads_unwind_only_their_own_step() {
+    let pile = overflowing_pile();
+    let b = box_model();
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                let mut bad = Data::new(&pile);
+                let mut good = Data::new(&b);
+                for _ in 0..50 {
+                    if bad.step(&pile).is_err() {
+                        bad.reset(&pile);
+                    }
+                    good.step(&b).unwrap();
+                }
+                assert!(good.time() > 0.0);
+            });
+        }
+    });
 }

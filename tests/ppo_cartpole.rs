@@ -76,7 +76,7 @@ impl<'m> CartPole<'m> {
             let d = &mut self.data[e];
             d.ctrl_mut()[0] = actions[e].clamp(-1.0, 1.0) as f64;
             for _ in 0..SUBSTEPS {
-                d.step(self.model);
+                d.step(self.model).unwrap();
             }
             let (x, th) = (d.qpos()[0], d.qpos()[1]);
             rewards[e] = (1.0 - th * th - 0.01 * x * x) as f32;

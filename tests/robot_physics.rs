@@ -92,7 +92,7 @@ fn every_robot_stands_for_five_seconds() {
         let (mut worst_height, mut worst_tilt) = (0.0f64, 0.0f64);
         for step in 0..steps {
             pd.apply(&robot, &robot.config.nominal_pose, &mut data);
-            data.step(model);
+            data.step(model).unwrap();
             let (roll, pitch) = roll_pitch(robot.base_quat(&data));
             worst_tilt = worst_tilt.max(roll.abs().max(pitch.abs()).to_degrees());
             if step >= settle {
@@ -123,7 +123,7 @@ fn every_robot_survives_a_drop() {
         let mut deepest: f64 = 0.0;
         for _ in 0..steps {
             pd.apply(&robot, &robot.config.nominal_pose, &mut data);
-            data.step(model);
+            data.step(model).unwrap();
             assert!(
                 data.qpos().iter().chain(data.qvel()).all(|x| x.is_finite()),
                 "{name}: non-finite state"
@@ -171,7 +171,7 @@ fn joint_limits_hold_against_out_of_range_targets() {
             let (mut held, mut transient, mut fastest) = (0.0f64, 0.0f64, 0.0f64);
             for step in 0..(2.0 / model.timestep()).round() as usize {
                 pd.apply(&robot, &targets, &mut data);
-                data.step(model);
+                data.step(model).unwrap();
                 data.qpos_mut()[r..r + 7].copy_from_slice(&pinned);
                 let v = robot.root_dof_adr;
                 data.qvel_mut()[v..v + 6].fill(0.0);
@@ -226,7 +226,7 @@ fn run_batch(robot: &Robot, threads: usize, envs: usize, steps: usize) -> Vec<u6
                 .collect();
             for _ in 0..steps {
                 pd.apply(robot, &targets, d);
-                d.step(model);
+                d.step(model).unwrap();
             }
         })
     });

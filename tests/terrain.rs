@@ -684,7 +684,7 @@ fn shipped_robots_stand_on_the_terrain() {
             let steps = (2.0 / model.timestep()).round() as usize;
             for _ in 0..steps {
                 pd.apply(&robot, &robot.config.nominal_pose, &mut data);
-                data.step(model);
+                data.step(model).unwrap();
             }
             let base = robot.base_position(&data);
             let above = base[2] - g.height(base[0], base[1]);

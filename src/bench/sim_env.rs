@@ -128,6 +128,7 @@ pub fn env_sim_bench(
         "model_pool_bytes": pool.iter().map(|v| v.model.bytes()).sum::<usize>(),
         "episodes": env.counters.episodes,
         "physics_blowups": env.counters.physics_blowups,
+        "raw_fatal_errors": raw.fatal_errors(),
         "env_overrides": opts.overrides,
     }))
 }

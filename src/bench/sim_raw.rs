@@ -1,3 +1,4 @@
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -41,6 +42,8 @@ pub struct RawStepper<'a> {
     substeps: usize,
     chunk: usize,
     pool: rayon::ThreadPool,
+    /// Steps that raised a fatal MuJoCo error; the instance was reset and went on.
+    fatal_errors: AtomicU64,
 }
 
 impl<'a> RawStepper<'a> {
@@ -66,6 +69,7 @@ impl<'a> RawStepper<'a> {
             substeps,
             chunk,
             pool,
+            fatal_errors: AtomicU64::new(0),
         })
     }
 
@@ -75,17 +79,26 @@ impl<'a> RawStepper<'a> {
         let targets = &robot.config.nominal_pose;
         let chunk = self.chunk;
         let instances = &mut self.instances;
+        let fatal_errors = &self.fatal_errors;
         self.pool.install(|| {
             instances.par_chunks_mut(chunk).for_each(|chunk| {
                 for (m, d) in chunk {
                     let model = models[*m];
                     for _ in 0..substeps {
                         pd.apply(robot, targets, d);
-                        d.step(model);
+                        if d.step(model).is_err() {
+                            fatal_errors.fetch_add(1, Ordering::Relaxed);
+                            robot.place_standing(d, [0.0, 0.0], 0.0);
+                        }
                     }
                 }
             })
         })
+    }
+
+    /// Steps that raised a fatal MuJoCo error (each instance was reset and went on).
+    pub fn fatal_errors(&self) -> u64 {
+        self.fatal_errors.load(Ordering::Relaxed)
     }
 
     /// Physics steps of one batch.
@@ -162,6 +175,7 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
         "bytes_per_env": stepper.bytes_per_instance(),
         "arena_high_water_bytes": stepper.arena_high_water(),
         "unstable_steps": stepper.unstable_steps(),
+        "fatal_errors": stepper.fatal_errors(),
         "mujoco_version": mj::linked_version_string(),
     }))
 }

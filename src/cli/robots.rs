@@ -1,6 +1,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::Args;
 
 use crate::control::PdController;
@@ -45,7 +46,8 @@ pub fn run(args: RobotsArgs) -> anyhow::Result<ExitCode> {
                     path.display()
                 );
                 if let Some(seconds) = args.simulate {
-                    let (height, tilt) = hold_stand(&robot, seconds);
+                    let (height, tilt) = hold_stand(&robot, seconds)
+                        .with_context(|| format!("{}: standing test", path.display()))?;
                     println!(
                         "           stood {seconds:.1} s: base height {height:.3} m (target {:.3}), max roll/pitch {tilt:.2} deg",
                         robot.config.base_height_target
@@ -70,7 +72,7 @@ pub fn run(args: RobotsArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// Final base height and largest roll/pitch (degrees) while holding the nominal pose.
-fn hold_stand(robot: &Robot, seconds: f64) -> (f64, f64) {
+fn hold_stand(robot: &Robot, seconds: f64) -> Result<(f64, f64), crate::mj::MjError> {
     let model = &robot.model;
     let pd = PdController::nominal(robot);
     let mut data = Data::new(model);
@@ -79,9 +81,9 @@ fn hold_stand(robot: &Robot, seconds: f64) -> (f64, f64) {
     let mut tilt: f64 = 0.0;
     for _ in 0..steps {
         pd.apply(robot, &robot.config.nominal_pose, &mut data);
-        data.step(model);
+        data.step(model)?;
         let (roll, pitch) = crate::math::roll_pitch(robot.base_quat(&data));
         tilt = tilt.max(roll.abs().max(pitch.abs()).to_degrees());
     }
-    (robot.base_position(&data)[2], tilt)
+    Ok((robot.base_position(&data)[2], tilt))
 }

@@ -213,7 +213,10 @@ impl Default for RewardScales {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaitRewardConfig {
-    /// Smoothing of the desired-contact square wave (std of the normal CDF, cycles).
+    /// Smoothing of the desired-contact square wave (std of the normal CDF, cycles). Walk These
+    /// Ways' 0.07 is the default; the stage-1 configs use 0.02, because feet stand only where the
+    /// desired contact is near 1 and a wide smoothing shortens the learned stance.
+    /// policies/hexapod_stage1/README.md has the numbers.
     pub kappa: f64,
     /// Force kernel width, N^2.
     pub sigma_force: f64,

@@ -170,7 +170,9 @@ impl EnvSlot {
                 qpos[slot.qpos_adr] = q;
             }
         }
-        data.forward(model);
+        // A fatal MuJoCo error here marks the block (mj::Data::needs_reset): its first step then
+        // reports a blow-up and the env resets again.
+        let _ = data.forward(model);
         // Lift the base so the lowest foot of the drawn pose starts 1 cm above the ground.
         let lowest = robot
             .feet
@@ -189,7 +191,7 @@ impl EnvSlot {
                 qvel[robot.root_dof_adr + k] = symmetric(&mut self.rng, v0);
             }
         }
-        data.forward(model);
+        let _ = data.forward(model);
         data.clear_warnings();
         self.command = Command::sample(&cx.cfg.commands, &mut self.rng);
         self.clock.phase = self.rng.random_range(0.0..1.0);
@@ -225,7 +227,10 @@ impl EnvSlot {
         }
         for _ in 0..cx.cfg.decimation {
             self.pd.apply(robot, &self.targets, &mut self.data);
-            self.data.step(model);
+            if self.data.step(model).is_err() {
+                // A fatal MuJoCo error (see mj::Data::step): the reset rebuilds this block.
+                return (0.0, Some(EpisodeEnd::PhysicsBlowUp));
+            }
         }
         if self.blew_up(cx) {
             return (0.0, Some(EpisodeEnd::PhysicsBlowUp));
@@ -274,11 +279,12 @@ impl EnvSlot {
         (reward, end)
     }
 
-    /// Non-finite or runaway state, or MuJoCo's own instability warnings.
+    /// A fatal MuJoCo error, non-finite or runaway state, or MuJoCo's own instability warnings.
     fn blew_up(&self, cx: &StepContext) -> bool {
         let d = &self.data;
         let limit = cx.cfg.termination.max_speed;
-        d.warning_count(Warning::BadQacc) > 0
+        d.needs_reset()
+            || d.warning_count(Warning::BadQacc) > 0
             || d.warning_count(Warning::BadQpos) > 0
             || d.warning_count(Warning::BadQvel) > 0
             || !d.qpos().iter().all(|x| x.is_finite())

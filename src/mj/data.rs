@@ -1,7 +1,7 @@
 use std::ffi::c_int;
 use std::ptr::NonNull;
 
-use super::{MjError, Model, ObjKind, sys};
+use super::{MjError, Model, ObjKind, fatal_guard, sys};
 
 /// One contact as MuJoCo reports it (`mjContact`): `dist` < 0 is penetration, `frame[0..3]`
 /// the normal, `geom` the two geoms.
@@ -87,6 +87,8 @@ impl Dims {
 pub struct Data {
     ptr: NonNull<sys::mjData>,
     dims: Dims,
+    /// A fatal MuJoCo error left this block inconsistent; only a reset makes it usable again.
+    needs_reset: bool,
 }
 
 // SAFETY: an mjData is a heap block owned by this value with no thread affinity; MuJoCo keeps
@@ -103,11 +105,13 @@ impl Drop for Data {
 impl Data {
     /// Allocates data for `model`, at the model's reference configuration (qpos0).
     pub fn new(model: &Model) -> Data {
+        fatal_guard::install();
         // SAFETY: the model is valid; mj_makeData returns null only on allocation failure.
         let ptr = unsafe { sys::mj_makeData(model.as_ptr()) };
         Data {
             ptr: NonNull::new(ptr).expect("mj_makeData: out of memory"),
             dims: Dims::of(model),
+            needs_reset: false,
         }
     }
 
@@ -120,6 +124,7 @@ impl Data {
         Data {
             ptr: NonNull::new(ptr).expect("mj_copyData: out of memory"),
             dims: self.dims,
+            needs_reset: self.needs_reset,
         }
     }
 
@@ -148,34 +153,72 @@ impl Data {
     }
 
     /// Advances the simulation by one timestep with the current `ctrl`.
+    ///
+    /// A fatal MuJoCo error inside the step (its stack arena overflowing, say) comes back as
+    /// [`MjError::Fatal`] instead of ending the process; the block must then be reset
+    /// ([`Data::reset`]) before it steps again.
     #[inline]
-    pub fn step(&mut self, model: &Model) {
-        self.check(model);
-        // SAFETY: model and data are valid and of matching shape (checked); &mut self is
-        // exclusive and MuJoCo only reads the model.
-        unsafe { sys::mj_step(model.as_ptr(), self.ptr.as_ptr()) };
+    pub fn step(&mut self, model: &Model) -> Result<(), MjError> {
+        self.step_n(model, 1)
     }
 
-    /// Computes positions, velocities, contacts and forces for the current state, no time step.
-    pub fn forward(&mut self, model: &Model) {
+    /// `n` timesteps with the current `ctrl` (one guarded call); errors as [`Data::step`].
+    pub fn step_n(&mut self, model: &Model, n: usize) -> Result<(), MjError> {
         self.check(model);
-        // SAFETY: as in step.
-        unsafe { sys::mj_forward(model.as_ptr(), self.ptr.as_ptr()) };
+        self.usable()?;
+        // SAFETY: model and data are valid and of matching shape (checked); &mut self is
+        // exclusive and MuJoCo only reads the model.
+        let result = unsafe { fatal_guard::step(model.as_ptr(), self.ptr.as_ptr(), n) };
+        self.settle(result)
+    }
+
+    /// Computes positions, velocities, contacts and forces for the current state, no time
+    /// step. Errors as [`Data::step`].
+    pub fn forward(&mut self, model: &Model) -> Result<(), MjError> {
+        self.check(model);
+        self.usable()?;
+        // SAFETY: as in step_n.
+        let result = unsafe { fatal_guard::forward(model.as_ptr(), self.ptr.as_ptr()) };
+        self.settle(result)
+    }
+
+    /// Whether a fatal MuJoCo error left this block unusable until a reset.
+    pub fn needs_reset(&self) -> bool {
+        self.needs_reset
+    }
+
+    fn usable(&self) -> Result<(), MjError> {
+        if self.needs_reset {
+            return Err(MjError::Fatal {
+                message: "stepped again after a fatal error without a reset".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn settle(&mut self, result: Result<(), String>) -> Result<(), MjError> {
+        result.map_err(|message| {
+            self.needs_reset = true;
+            MjError::Fatal { message }
+        })
     }
 
     /// Resets to the model's reference configuration, zero velocity, zero controls.
     pub fn reset(&mut self, model: &Model) {
         self.check(model);
-        // SAFETY: as in step.
+        // SAFETY: as in step_n. mj_resetData also rewinds the stack and arena that a fatal
+        // error may have left unbalanced.
         unsafe { sys::mj_resetData(model.as_ptr(), self.ptr.as_ptr()) };
+        self.needs_reset = false;
     }
 
     /// Resets to keyframe `key`.
     pub fn reset_to_keyframe(&mut self, model: &Model, key: usize) {
         self.check(model);
         assert!(key < model.nkey(), "keyframe {key} out of range");
-        // SAFETY: as in step; key is a valid keyframe index.
+        // SAFETY: as in step_n; key is a valid keyframe index.
         unsafe { sys::mj_resetDataKeyframe(model.as_ptr(), self.ptr.as_ptr(), key as c_int) };
+        self.needs_reset = false;
     }
 
     /// Number of values [`Data::state`] writes for `spec`.

@@ -32,4 +32,8 @@ pub enum MjError {
         expected: usize,
         got: usize,
     },
+    /// MuJoCo raised a fatal error (`mju_error`) during a step or forward pass; the data block
+    /// must be reset before it is used again.
+    #[error("MuJoCo fatal error: {message}")]
+    Fatal { message: String },
 }

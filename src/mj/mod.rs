@@ -6,6 +6,7 @@
 
 mod data;
 mod error;
+mod fatal_guard;
 mod model;
 #[allow(
     non_upper_case_globals,

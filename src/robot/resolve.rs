@@ -265,7 +265,8 @@ impl Robot {
         for (slot, q0) in self.joints.iter().zip(&self.config.nominal_pose) {
             qpos[slot.qpos_adr] = *q0;
         }
-        data.forward(&self.model);
+        // A fatal MuJoCo error leaves the block marked for reset; its next step reports it.
+        let _ = data.forward(&self.model);
     }
 
     /// Base position (world), m.

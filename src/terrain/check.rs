@@ -38,7 +38,8 @@ pub fn ray_check(
     seed: u64,
 ) -> RayCheck {
     let mut data = Data::new(model);
-    data.forward(model);
+    data.forward(model)
+        .expect("forward pass of a fresh data block");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (o, f) = (grid.origin(), grid.far_corner());
     let z0 = grid.range().1 as f64 + 1.0;
@@ -106,7 +107,8 @@ pub fn riser_profile(
         _ => return None,
     };
     let mut data = Data::new(model);
-    data.forward(model);
+    data.forward(model)
+        .expect("forward pass of a fresh data block");
     let z0 = grid.range().1 as f64 + 1.0;
     let (x_start, x_end) = (x_edge - 2.0 * h, x_edge + h);
     let count = ((x_end - x_start) / resolution).round() as usize;

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{self, CheckpointError, CheckpointMeta};
 use crate::nn::ParamStore;
-use crate::rl::{ActorCritic, Ppo};
+use crate::rl::{ActorCritic, LrSchedule, Ppo};
 
 /// Kind tag of training checkpoints.
 pub const ACTOR_CRITIC_KIND: &str = "actor_critic";
@@ -96,7 +96,11 @@ pub fn load_training_checkpoint(
     let extra = extra_of(path, &meta)?;
     ppo.optimizer_mut()
         .set_state(m.values(), v.values(), extra.adam_steps);
-    ppo.learning_rate = extra.learning_rate;
+    // The adaptive schedule's current rate is state; a fixed rate is configuration, so a
+    // `--set ppo.learning_rate=...` on resume takes effect.
+    if ppo.cfg.schedule == LrSchedule::Adaptive {
+        ppo.learning_rate = extra.learning_rate;
+    }
     Ok(state)
 }
 
