@@ -36,12 +36,12 @@ fn main() {
             d.qpos_mut()[1] = t.origin[1];
             d.qpos_mut()[2] = z + 0.1;
             for _ in 0..500 {
-                d.step(&model);
+                d.step(&model).unwrap();
             }
             let n = 20000;
             let s = Instant::now();
             for _ in 0..n {
-                d.step(&model);
+                d.step(&model).unwrap();
             }
             let dt = s.elapsed().as_secs_f64();
             println!(

@@ -277,3 +277,31 @@ fn terrain_spawns_follow_the_curriculum_origins() {
     }
     assert_eq!(e.counters.physics_blowups, 0);
 }
+
+/// A robot whose MJCF arena is far too small: MuJoCo cannot allocate its stack, a fatal
+/// `mju_error` that by default exits the process. Every step of every env must instead be a
+/// counted blow-up that resets that env, and the batch goes on.
+#[test]
+fn fatal_mujoco_errors_are_counted_resets() {
+    let dir = std::env::temp_dir().join(format!("gaitforge-tiny-arena-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let xml = std::fs::read_to_string("mjcf/hexapod.xml").unwrap();
+    assert!(xml.contains(r#"memory="4M""#));
+    let mjcf = dir.join("hexapod_tiny_arena.xml");
+    std::fs::write(&mjcf, xml.replace(r#"memory="4M""#, r#"memory="16K""#)).unwrap();
+    let robot = std::fs::read_to_string(robot_config_path("hexapod")).unwrap();
+    let line = r#"mjcf = "mjcf/hexapod.xml""#;
+    assert!(robot.contains(line));
+    let config = dir.join("robot.toml");
+    let swapped = robot.replace(line, &format!("mjcf = {:?}", mjcf.display().to_string()));
+    std::fs::write(&config, swapped).unwrap();
+
+    let mut e = VecEnv::new(&config, None, small(4), 2).unwrap();
+    let zeros = vec![0.0; e.num_envs() * e.num_actions()];
+    for _ in 0..3 {
+        e.step(&zeros);
+    }
+    assert_eq!(e.counters.physics_blowups, 3 * 4);
+    assert!(e.buffers.actor_obs.iter().all(|x| x.is_finite()));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -328,7 +328,7 @@ fn triangulation_rule_matches_mujoco() {
     let (model, handle) =
         terrain_model(&box_scene(), &g, Path::new("box_on_plane+terrain")).unwrap();
     let mut data = Data::new(&model);
-    data.forward(&model);
+    data.forward(&model).unwrap();
     let o = g.origin();
     let h = g.scale();
     let (mut ours, mut other, mut inside) = (0.0f64, 0.0f64, 0);
@@ -414,7 +414,7 @@ fn mujoco_scene_replaces_the_floor_and_collides() {
     q[1] = tile.origin[1];
     q[2] = tile.origin[2] + 0.15;
     for _ in 0..1000 {
-        data.step(&model);
+        data.step(&model).unwrap();
     }
     let z = data.qpos()[2];
     assert!(

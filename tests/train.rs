@@ -134,3 +134,31 @@ fn same_seed_same_run_for_one_and_two_threads() {
     assert_eq!(m1, m2, "metrics differ between 1 and 2 threads");
     assert!(t1 == t2, "tensors differ between 1 and 2 threads");
 }
+
+/// On resume a fixed learning rate is configuration (a `--set ppo.learning_rate` takes effect);
+/// an adaptive one is state and continues from the checkpoint.
+#[test]
+fn resume_honours_a_fixed_learning_rate() {
+    let dir = run_dir("fixed-lr");
+    let stop = AtomicBool::new(false);
+    let fresh = RunOptions {
+        resume: false,
+        progress: false,
+    };
+    train(&tiny(1), &dir, &fresh, &stop).unwrap();
+    let mut fixed = tiny(2);
+    fixed.ppo.schedule = gaitforge::rl::LrSchedule::Fixed;
+    fixed.ppo.learning_rate = 1.25e-4;
+    let resume = RunOptions {
+        resume: true,
+        progress: false,
+    };
+    train(&fixed, &dir, &resume, &stop).unwrap();
+    let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    let header: Vec<&str> = metrics.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|c| *c == "learning_rate").unwrap();
+    let last: Vec<&str> = metrics.lines().last().unwrap().split(',').collect();
+    let lr: f64 = last[col].parse().unwrap();
+    assert_eq!(lr, 1.25e-4f32 as f64, "{metrics}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -87,8 +87,8 @@ impl Dims {
 pub struct Data {
     ptr: NonNull<sys::mjData>,
     dims: Dims,
-    /// A fatal MuJoCo error left this block inconsistent; only a reset makes it usable again.
-    needs_reset: bool,
+    /// MuJoCo's message, if a fatal error left this block inconsistent; only a reset clears it.
+    fatal: Option<String>,
 }
 
 // SAFETY: an mjData is a heap block owned by this value with no thread affinity; MuJoCo keeps
@@ -111,7 +111,7 @@ impl Data {
         Data {
             ptr: NonNull::new(ptr).expect("mj_makeData: out of memory"),
             dims: Dims::of(model),
-            needs_reset: false,
+            fatal: None,
         }
     }
 
@@ -124,7 +124,7 @@ impl Data {
         Data {
             ptr: NonNull::new(ptr).expect("mj_copyData: out of memory"),
             dims: self.dims,
-            needs_reset: self.needs_reset,
+            fatal: self.fatal.clone(),
         }
     }
 
@@ -184,21 +184,21 @@ impl Data {
 
     /// Whether a fatal MuJoCo error left this block unusable until a reset.
     pub fn needs_reset(&self) -> bool {
-        self.needs_reset
+        self.fatal.is_some()
     }
 
     fn usable(&self) -> Result<(), MjError> {
-        if self.needs_reset {
-            return Err(MjError::Fatal {
-                message: "stepped again after a fatal error without a reset".into(),
-            });
+        match &self.fatal {
+            Some(first) => Err(MjError::Fatal {
+                message: format!("{first} (and the data block was not reset since)"),
+            }),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn settle(&mut self, result: Result<(), String>) -> Result<(), MjError> {
         result.map_err(|message| {
-            self.needs_reset = true;
+            self.fatal = Some(message.clone());
             MjError::Fatal { message }
         })
     }
@@ -209,7 +209,7 @@ impl Data {
         // SAFETY: as in step_n. mj_resetData also rewinds the stack and arena that a fatal
         // error may have left unbalanced.
         unsafe { sys::mj_resetData(model.as_ptr(), self.ptr.as_ptr()) };
-        self.needs_reset = false;
+        self.fatal = None;
     }
 
     /// Resets to keyframe `key`.
@@ -218,7 +218,7 @@ impl Data {
         assert!(key < model.nkey(), "keyframe {key} out of range");
         // SAFETY: as in step_n; key is a valid keyframe index.
         unsafe { sys::mj_resetDataKeyframe(model.as_ptr(), self.ptr.as_ptr(), key as c_int) };
-        self.needs_reset = false;
+        self.fatal = None;
     }
 
     /// Number of values [`Data::state`] writes for `spec`.
