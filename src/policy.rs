@@ -120,11 +120,11 @@ fn lift_directions(robot: &Robot) -> Vec<Vec<(usize, f64)>> {
             let q0 = data.qpos()[slot.qpos_adr];
             data.qpos_mut()[slot.qpos_adr] = q0 + eps;
             data.forward(model)
-                .expect("forward pass at a fixed, contact-free pose");
+                .expect("forward pass at the nominal standing pose");
             let dz = (height(&data, site) - z0) / eps;
             data.qpos_mut()[slot.qpos_adr] = q0;
             data.forward(model)
-                .expect("forward pass at a fixed, contact-free pose");
+                .expect("forward pass at the nominal standing pose");
             grad.push((j, dz));
         }
         // Steepest ascent: dq = grad / |grad|^2 per metre; in actions, / action_scale.
