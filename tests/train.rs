@@ -22,6 +22,14 @@ fn tiny(iterations: usize) -> TrainConfig {
     load_toml_with_overrides(&PathBuf::from("configs/hexapod_stage1.toml"), &sets).unwrap()
 }
 
+/// Options of a run without a progress bar; `resume` continues the run in its folder.
+fn quiet(resume: bool) -> RunOptions {
+    RunOptions {
+        resume,
+        progress: false,
+    }
+}
+
 fn run_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitforge-train-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -32,10 +40,7 @@ fn run_dir(name: &str) -> PathBuf {
 fn trains_checkpoints_and_resumes() {
     let dir = run_dir("resume");
     let stop = AtomicBool::new(false);
-    let opts = RunOptions {
-        resume: false,
-        progress: false,
-    };
+    let opts = quiet(false);
     let first = train(&tiny(2), &dir, &opts, &stop).unwrap();
     assert_eq!(first.iterations, 2);
     assert!(!first.interrupted);
@@ -53,16 +58,7 @@ fn trains_checkpoints_and_resumes() {
             .contains("reward/tracking_lin_vel")
     );
 
-    let resumed = train(
-        &tiny(3),
-        &dir,
-        &RunOptions {
-            resume: true,
-            progress: false,
-        },
-        &stop,
-    )
-    .unwrap();
+    let resumed = train(&tiny(3), &dir, &quiet(true), &stop).unwrap();
     assert_eq!(resumed.iterations, 3);
     assert_eq!(resumed.policy_steps, 8 * 8);
     let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
@@ -141,18 +137,12 @@ fn same_seed_same_run_for_one_and_two_threads() {
 fn resume_honours_a_fixed_learning_rate() {
     let dir = run_dir("fixed-lr");
     let stop = AtomicBool::new(false);
-    let fresh = RunOptions {
-        resume: false,
-        progress: false,
-    };
+    let fresh = quiet(false);
     train(&tiny(1), &dir, &fresh, &stop).unwrap();
     let mut fixed = tiny(2);
     fixed.ppo.schedule = gaitforge::rl::LrSchedule::Fixed;
     fixed.ppo.learning_rate = 1.25e-4;
-    let resume = RunOptions {
-        resume: true,
-        progress: false,
-    };
+    let resume = quiet(true);
     train(&fixed, &dir, &resume, &stop).unwrap();
     let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
     let header: Vec<&str> = metrics.lines().next().unwrap().split(',').collect();

@@ -279,12 +279,12 @@ impl EnvSlot {
         (reward, end)
     }
 
-    /// A fatal MuJoCo error, non-finite or runaway state, or MuJoCo's own instability warnings.
+    /// Non-finite or runaway state, or MuJoCo's own instability warnings. (A fatal MuJoCo error
+    /// never gets here: the step reports it first.)
     fn blew_up(&self, cx: &StepContext) -> bool {
         let d = &self.data;
         let limit = cx.cfg.termination.max_speed;
-        d.needs_reset()
-            || d.warning_count(Warning::BadQacc) > 0
+        d.warning_count(Warning::BadQacc) > 0
             || d.warning_count(Warning::BadQpos) > 0
             || d.warning_count(Warning::BadQvel) > 0
             || !d.qpos().iter().all(|x| x.is_finite())
