@@ -143,8 +143,8 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
     assert!(report["overhead_ratio"].as_f64().unwrap() > 0.0);
     assert_eq!(report["overhead_ratio_rounds"].as_array().unwrap().len(), 3);
     // Each env's share of the randomized model pool counts: every pool model holds its own copy
-    // of the curriculum heightfield (3440 x 2160 f32 = 29.7 MB), shared by 4 envs here.
-    let hfield = 3440.0 * 2160.0 * 4.0;
+    // of the curriculum heightfield (1720 x 1080 f32 = 7.4 MB at 0.05 m), shared by 4 envs here.
+    let hfield = 1720.0 * 1080.0 * 4.0;
     let per_env = report["bytes_per_env"].as_f64().unwrap();
     let raw = report["raw_bytes_per_env"].as_f64().unwrap();
     let pool = report["model_pool_bytes"].as_f64().unwrap();

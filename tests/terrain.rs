@@ -385,7 +385,8 @@ fn height_query_matches_mujoco_ray_casts() {
     println!("{r:?}");
     assert!((r.measured_step - 0.20).abs() < 1e-3);
     assert!((r.run - g.scale()).abs() < 1e-3, "{r:?}");
-    assert!(r.steepness_deg > 82.0, "{r:?}");
+    // atan(0.20 / 0.05) = 76.0 deg at the curriculum's 0.05 m cells.
+    assert!(r.steepness_deg > 75.0, "{r:?}");
 }
 
 #[test]
@@ -497,7 +498,7 @@ fn scan_of_a_known_ramp_equals_the_analytic_values() {
 
 /// Golden checksum of the curriculum preset at seed 0: any change to the generators shows here
 /// (update it deliberately, with the reason in the commit).
-const GOLDEN_CURRICULUM_SEED0: u64 = 0x53cd_884b_b98c_ef3c;
+const GOLDEN_CURRICULUM_SEED0: u64 = 0xd2ba_b6fb_b3be_b0f3;
 
 #[test]
 fn generation_is_deterministic_for_any_thread_count() {

@@ -7,7 +7,7 @@ use serde_json::json;
 
 use super::RawStepper;
 use crate::env::{EnvConfig, VecEnv};
-use crate::mj::Model;
+use crate::mj::{self, Model};
 use crate::robot::Robot;
 
 /// Options of `gaitforge bench sim` (the full environment).
@@ -23,6 +23,11 @@ pub struct EnvSimOptions {
     pub random_actions: bool,
     /// `key=value` overrides of the env config (e.g. `randomization.enabled=false`).
     pub overrides: Vec<String>,
+    /// Profile the raw side's MuJoCo steps (see [`RawStepper::profile`]).
+    pub profile: bool,
+    /// Also time raw slices with the heightfield pre-filter off, alternating with the others,
+    /// and report the speed-up the filter gives in the same run.
+    pub compare_prefilter: bool,
 }
 
 /// Steps the full env (PD, physics, state capture, rewards, resets, observations) and, in the
@@ -78,11 +83,16 @@ pub fn env_sim_bench(
     for _ in 0..4 {
         raw.batch();
     }
+    if opts.profile {
+        raw.enable_profile();
+    }
     let rounds = opts.rounds.max(1);
     let slice = opts.seconds / rounds as f64;
     let (mut env_steps, mut env_time) = (0usize, 0.0f64);
     let (mut raw_steps, mut raw_time) = (0u64, 0.0f64);
     let mut round_ratios = Vec::with_capacity(rounds);
+    let prefilter = mj::hfield_prefilter_enabled();
+    let (mut off_steps, mut off_time) = (0u64, 0.0f64);
     for _ in 0..rounds {
         let start = Instant::now();
         let mut steps = 0usize;
@@ -92,6 +102,13 @@ pub fn env_sim_bench(
         }
         let e_time = start.elapsed().as_secs_f64();
         let (r_steps, r_time) = raw.run_for(slice);
+        if opts.compare_prefilter {
+            mj::set_hfield_prefilter(false);
+            let (s, t) = raw.run_for(slice);
+            mj::set_hfield_prefilter(prefilter);
+            off_steps += s;
+            off_time += t;
+        }
         let e_rate = (steps * env.num_envs() * decimation) as f64 / e_time;
         round_ratios.push(e_rate / (r_steps as f64 / r_time));
         env_steps += steps;
@@ -129,6 +146,10 @@ pub fn env_sim_bench(
         "episodes": env.counters.episodes,
         "physics_blowups": env.counters.physics_blowups,
         "raw_fatal_errors": raw.fatal_errors(),
+        "raw_profile": raw.profile(),
+        "hfield_prefilter": prefilter,
+        "raw_physics_steps_per_s_prefilter_off": opts.compare_prefilter.then(|| off_steps as f64 / off_time),
+        "prefilter_speedup": opts.compare_prefilter.then(|| raw_per_s / (off_steps as f64 / off_time)),
         "env_overrides": opts.overrides,
     }))
 }

@@ -17,6 +17,9 @@ pub struct RawSimOptions {
     pub substeps: usize,
     /// Measure for at least this long, s.
     pub seconds: f64,
+    /// Also report where MuJoCo spends the step (its stage timers) and the mean contact,
+    /// constraint-row and solver-iteration counts.
+    pub profile: bool,
 }
 
 impl Default for RawSimOptions {
@@ -26,6 +29,7 @@ impl Default for RawSimOptions {
             threads: 1,
             substeps: 4,
             seconds: 3.0,
+            profile: false,
         }
     }
 }
@@ -40,6 +44,8 @@ pub struct RawStepper<'a> {
     instances: Vec<(usize, Data)>,
     pd: PdController,
     substeps: usize,
+    /// Per-instance step tallies, kept only when profiling.
+    tallies: Option<Vec<StepTally>>,
     chunk: usize,
     pool: rayon::ThreadPool,
     /// Steps that raised a fatal MuJoCo error; the instance was reset and went on.
@@ -67,10 +73,18 @@ impl<'a> RawStepper<'a> {
             models,
             instances,
             substeps,
+            tallies: None,
             chunk,
             pool,
             fatal_errors: AtomicU64::new(0),
         })
+    }
+
+    /// Turns on MuJoCo's stage timers (process-wide) and per-step tallies of contacts,
+    /// constraint rows and solver iterations, from the next batch on; see [`Self::profile`].
+    pub fn enable_profile(&mut self) {
+        mj::enable_timers();
+        self.tallies = Some(vec![StepTally::default(); self.instances.len()]);
     }
 
     /// One batch: every instance advances `substeps` physics steps.
@@ -80,19 +94,77 @@ impl<'a> RawStepper<'a> {
         let chunk = self.chunk;
         let instances = &mut self.instances;
         let fatal_errors = &self.fatal_errors;
-        self.pool.install(|| {
-            instances.par_chunks_mut(chunk).for_each(|chunk| {
-                for (m, d) in chunk {
-                    let model = models[*m];
-                    for _ in 0..substeps {
-                        pd.apply(robot, targets, d);
-                        if d.step(model).is_err() {
-                            fatal_errors.fetch_add(1, Ordering::Relaxed);
-                            robot.place_standing(d, [0.0, 0.0], 0.0);
-                        }
-                    }
+        let step = |m: usize, d: &mut Data, mut tally: Option<&mut StepTally>| {
+            let model = models[m];
+            for _ in 0..substeps {
+                pd.apply(robot, targets, d);
+                if d.step(model).is_err() {
+                    fatal_errors.fetch_add(1, Ordering::Relaxed);
+                    robot.place_standing(d, [0.0, 0.0], 0.0);
+                } else if let Some(t) = tally.as_deref_mut() {
+                    t.add(d);
                 }
-            })
+            }
+        };
+        self.pool.install(|| match &mut self.tallies {
+            None => instances.par_chunks_mut(chunk).for_each(|chunk| {
+                for (m, d) in chunk {
+                    step(*m, d, None);
+                }
+            }),
+            Some(tallies) => instances
+                .par_chunks_mut(chunk)
+                .zip(tallies.par_chunks_mut(chunk))
+                .for_each(|(chunk, tallies)| {
+                    for ((m, d), t) in chunk.iter_mut().zip(tallies) {
+                        step(*m, d, Some(t));
+                    }
+                }),
+        })
+    }
+
+    /// Where MuJoCo spent the steps since [`Self::enable_profile`] (fractions of the step time
+    /// per stage, summed over instances; an instance reset by MuJoCo or the env restarts its
+    /// timers), and the mean contacts, constraint rows and solver iterations per step. Null
+    /// when profiling is off.
+    pub fn profile(&self) -> serde_json::Value {
+        let Some(tallies) = &self.tallies else {
+            return serde_json::Value::Null;
+        };
+        let total = |stage: mj::Stage| -> f64 {
+            self.instances
+                .iter()
+                .map(|(_, d)| d.stage_time(stage).0)
+                .sum()
+        };
+        let step_ms = total(mj::Stage::Step);
+        let mut fractions = serde_json::Map::new();
+        let mut covered = 0.0;
+        for stage in mj::Stage::PARTS {
+            let f = total(stage) / step_ms;
+            covered += f;
+            fractions.insert(stage.label().into(), json!(f));
+        }
+        fractions.insert("other".into(), json!(1.0 - covered));
+        let mut sum = StepTally::default();
+        for t in tallies {
+            sum.steps += t.steps;
+            sum.contacts += t.contacts;
+            sum.rows += t.rows;
+            sum.iterations += t.iterations;
+        }
+        let per_step = |v: u64| v as f64 / sum.steps.max(1) as f64;
+        let timed_steps: u64 = self
+            .instances
+            .iter()
+            .map(|(_, d)| d.stage_time(mj::Stage::Step).1)
+            .sum();
+        json!({
+            "stage_fractions": fractions,
+            "step_us": 1e3 * step_ms / timed_steps.max(1) as f64,
+            "mean_contacts": per_step(sum.contacts),
+            "mean_constraint_rows": per_step(sum.rows),
+            "mean_solver_iterations": per_step(sum.iterations),
         })
     }
 
@@ -141,6 +213,24 @@ impl<'a> RawStepper<'a> {
     }
 }
 
+/// Running sums over one instance's steps (profiling only).
+#[derive(Debug, Clone, Copy, Default)]
+struct StepTally {
+    steps: u64,
+    contacts: u64,
+    rows: u64,
+    iterations: u64,
+}
+
+impl StepTally {
+    fn add(&mut self, d: &Data) {
+        self.steps += 1;
+        self.contacts += d.contacts().len() as u64;
+        self.rows += d.constraint_rows() as u64;
+        self.iterations += d.solver_iterations() as u64;
+    }
+}
+
 /// Steps `envs` data instances of the robot's own model (its flat floor), each standing under
 /// the PD controller, and reports physics steps per second.
 pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serde_json::Value> {
@@ -162,6 +252,9 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
     for _ in 0..10 {
         stepper.batch();
     }
+    if opts.profile {
+        stepper.enable_profile();
+    }
     let (steps, elapsed) = stepper.run_for(opts.seconds);
     Ok(json!({
         "bench": "sim_raw",
@@ -176,6 +269,8 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
         "arena_high_water_bytes": stepper.arena_high_water(),
         "unstable_steps": stepper.unstable_steps(),
         "fatal_errors": stepper.fatal_errors(),
+        "profile": stepper.profile(),
+        "hfield_prefilter": mj::hfield_prefilter_enabled(),
         "mujoco_version": mj::linked_version_string(),
     }))
 }

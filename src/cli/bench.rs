@@ -47,6 +47,18 @@ pub struct SimArgs {
     /// Override an env config key (the env bench), e.g. `--set randomization.enabled=false`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Report where MuJoCo spends its step (stage timers; the env bench profiles its raw side)
+    /// and the mean contacts, constraint rows and solver iterations per step.
+    #[arg(long)]
+    pub profile: bool,
+    /// Turn off the heightfield pre-filter (MuJoCo's contacts are the same either way; this
+    /// measures what the filter saves).
+    #[arg(long)]
+    pub no_prefilter: bool,
+    /// Env bench: also time raw slices with the pre-filter off, in the same rounds, and report
+    /// `prefilter_speedup`.
+    #[arg(long, conflicts_with = "no_prefilter")]
+    pub compare_prefilter: bool,
 }
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
@@ -56,6 +68,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         BenchCommand::Sim(args) => {
+            crate::mj::set_hfield_prefilter(!args.no_prefilter);
             let path = robot_config_path(&args.robot);
             let report = if args.raw {
                 anyhow::ensure!(
@@ -69,6 +82,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     threads: args.threads,
                     substeps: args.substeps,
                     seconds: args.seconds,
+                    profile: args.profile,
                 };
                 eprintln!(
                     "stepping {} x {} raw for {:.1} s with {} thread(s)...",
@@ -83,6 +97,8 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     rounds: args.rounds,
                     random_actions: args.random_actions,
                     overrides: args.overrides.clone(),
+                    profile: args.profile,
+                    compare_prefilter: args.compare_prefilter,
                 };
                 eprintln!(
                     "stepping {} envs of {} and raw MuJoCo, {:.1} s each in alternating slices, with {} thread(s)...",

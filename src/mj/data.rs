@@ -1,7 +1,7 @@
 use std::ffi::c_int;
 use std::ptr::NonNull;
 
-use super::{MjError, Model, ObjKind, fatal_guard, sys};
+use super::{MjError, Model, ObjKind, fatal_guard, hfield_prefilter, sys};
 
 /// One contact as MuJoCo reports it (`mjContact`): `dist` < 0 is penetration, `frame[0..3]`
 /// the normal, `geom` the two geoms.
@@ -106,6 +106,7 @@ impl Data {
     /// Allocates data for `model`, at the model's reference configuration (qpos0).
     pub fn new(model: &Model) -> Data {
         fatal_guard::install();
+        hfield_prefilter::install();
         // SAFETY: the model is valid; mj_makeData returns null only on allocation failure.
         let ptr = unsafe { sys::mj_makeData(model.as_ptr()) };
         Data {
@@ -129,7 +130,7 @@ impl Data {
     }
 
     #[inline]
-    fn check(&self, model: &Model) {
+    pub(super) fn check(&self, model: &Model) {
         assert_eq!(
             self.dims,
             Dims::of(model),
@@ -142,7 +143,7 @@ impl Data {
         self.ptr.as_ptr()
     }
 
-    fn raw(&self) -> &sys::mjData {
+    pub(super) fn raw(&self) -> &sys::mjData {
         // SAFETY: ptr is valid for the lifetime of self; shared access only reads.
         unsafe { self.ptr.as_ref() }
     }

@@ -7,7 +7,9 @@
 mod data;
 mod error;
 mod fatal_guard;
+mod hfield_prefilter;
 mod model;
+mod profile;
 #[allow(
     non_upper_case_globals,
     non_camel_case_types,
@@ -21,5 +23,7 @@ mod version;
 
 pub use data::{Contact, Data, StateSpec, Warning};
 pub use error::MjError;
+pub use hfield_prefilter::{hfield_pair_is_clear, hfield_prefilter_enabled, set_hfield_prefilter};
 pub use model::{Hfield, JointKind, Model, ObjKind, global_warning_count};
+pub use profile::{Stage, enable_timers};
 pub use version::{HEADER_VERSION, check_version, linked_version, linked_version_string};

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{CurriculumConfig, ScanConfig, TerrainError, TerrainType};
 
 /// A terrain preset (`terrains/*.toml`): the tile grid, the generators' parameters, the
-/// curriculum and the height scan. Every key has a default (the paper's curriculum at 0.025 m);
+/// curriculum and the height scan. Every key has a default (the paper's curriculum at 0.05 m);
 /// `terrains/curriculum.toml` documents them all.
 ///
 /// Layout (legged_gym's): tile rows along +x are the difficulty levels (level 0 at the smallest
@@ -25,7 +25,8 @@ pub struct TerrainConfig {
     /// Edge of the square tiles, m; a multiple of `horizontal_scale`.
     pub tile_size: f64,
     /// Spacing of the height samples, m (MuJoCo's heightfield cell). A stair riser becomes a
-    /// ramp one cell wide in MuJoCo's triangulation: 0.025 m makes a 0.20 m riser 83 degrees.
+    /// ramp one cell wide in MuJoCo's triangulation: 0.05 m makes a 0.20 m riser 76 degrees
+    /// (0.025 m: 83), and a finer grid costs collision time and memory.
     pub horizontal_scale: f64,
     /// Flat margin around the grid, m; a multiple of `horizontal_scale`.
     pub border: f64,
@@ -66,7 +67,7 @@ impl Default for TerrainConfig {
             levels: 10,
             columns: 6,
             tile_size: 8.0,
-            horizontal_scale: 0.025,
+            horizontal_scale: 0.05,
             border: 3.0,
             platform_size: 3.0,
             step_width: 0.30,
@@ -612,11 +613,11 @@ mod tests {
         let c = TerrainConfig::default();
         let s = c.spec(Path::new("default")).unwrap();
         assert_eq!(s.column_types.len(), 6);
-        assert_eq!(s.tile_cells, 320);
+        assert_eq!(s.tile_cells, 160, "8 m tiles of 0.05 m cells");
         assert!((s.level_value(TerrainType::StairsUp, 9) - 0.20).abs() < 1e-12);
         assert!((s.level_value(TerrainType::Slope, 0)).abs() < 1e-12);
-        // Memory: well under 100 MB of f32.
-        assert!(s.nx() * s.ny() * 4 < 40_000_000, "{} x {}", s.nx(), s.ny());
+        // (10 x 8 + 2 x 3) / 0.05 = 1720 by (6 x 8 + 2 x 3) / 0.05 = 1080 samples: 7.4 MB of f32.
+        assert_eq!((s.nx(), s.ny()), (1720, 1080));
     }
 
     #[test]
