@@ -150,6 +150,63 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
     let pool = report["model_pool_bytes"].as_f64().unwrap();
     assert!(pool >= hfield, "{report}");
     assert!((per_env - raw - pool / 4.0).abs() < 1e4, "{report}");
+    assert_eq!(report["hfield_prefilter"], true);
+    assert!(report["raw_profile"].is_null() && report["prefilter_speedup"].is_null());
+}
+
+#[test]
+fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter() {
+    let out = gaitforge(&[
+        "bench",
+        "sim",
+        "--robot",
+        "go1",
+        "--envs",
+        "4",
+        "--seconds",
+        "0.05",
+        "--rounds",
+        "2",
+        "--terrain",
+        "terrains/curriculum.toml",
+        "--profile",
+        "--compare-prefilter",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let p = &report["raw_profile"];
+    let fractions = p["stage_fractions"].as_object().unwrap();
+    let mut parts = 0.0;
+    for (stage, f) in fractions {
+        let f = f.as_f64().unwrap();
+        if stage != "other" {
+            assert!((0.0..=1.0).contains(&f), "{stage}: {f} in {p}");
+            parts += f;
+        }
+    }
+    // The timed stages are disjoint parts of MuJoCo's step timer, so they cover at most all of
+    // it (the rest, "other", is bookkeeping between them).
+    assert!(parts <= 1.0 + 1e-9, "{p}");
+    assert!(fractions["collision"].as_f64().unwrap() > 0.0, "{p}");
+    assert!(p["step_us"].as_f64().unwrap() > 0.0, "{p}");
+    // Four Go1s standing on the terrain: every step has foot contacts and solves them.
+    assert!(p["mean_contacts"].as_f64().unwrap() >= 4.0, "{p}");
+    assert!(p["mean_solver_iterations"].as_f64().unwrap() >= 1.0, "{p}");
+    assert!(
+        report["prefilter_speedup"].as_f64().unwrap() > 0.0,
+        "{report}"
+    );
+    assert!(
+        report["raw_physics_steps_per_s_prefilter_off"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
 }
 
 /// Issue 6's fast end-to-end check through the binary: train 2 iterations of a tiny config,

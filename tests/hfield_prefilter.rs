@@ -195,6 +195,30 @@ fn pairs_without_a_heightfield_keep_mujocos_contype_rule() {
     // Analytic rest heights: 0.1 (half the box) and 0.3 (stacked on the first).
     assert!((z("a") - 0.1).abs() < 0.01, "a at {}", z("a"));
     assert!((z("b") - 0.3).abs() < 0.01, "b at {}", z("b"));
+    // The callback must not lose MuJoCo's parent-child exclusion either: an arm overlapping its
+    // parent makes no contact, while the same overlap between two unrelated bodies does.
+    let xml = r#"
+    <mujoco>
+      <worldbody>
+        <body name="parent" pos="0 0 1"><freejoint/>
+          <geom type="sphere" size="0.1"/>
+          <body name="child" pos="0.05 0 0"><joint type="hinge"/><geom type="sphere" size="0.1"/></body>
+        </body>
+        <body name="other" pos="3 0 1"><freejoint/><geom name="other" type="sphere" size="0.1"/></body>
+        <body name="stranger" pos="3.05 0 1"><freejoint/><geom name="stranger" type="sphere" size="0.1"/></body>
+      </worldbody>
+    </mujoco>"#;
+    let family = Model::from_xml_str(xml, "parent-child scene").unwrap();
+    let mut fd = Data::new(&family);
+    fd.forward(&family).unwrap();
+    let pairs: Vec<[i32; 2]> = fd.contacts().iter().map(|c| c.geom).collect();
+    let other = family.id(ObjKind::Geom, "other").unwrap() as i32;
+    let stranger = family.id(ObjKind::Geom, "stranger").unwrap() as i32;
+    assert_eq!(pairs.len(), 1, "{pairs:?}");
+    assert!(
+        pairs[0].contains(&other) && pairs[0].contains(&stranger),
+        "{pairs:?}"
+    );
     // 400 steps of MuJoCo's default 0.002 s = 0.8 s of free fall: z = 0.1 - 9.81 * 0.8^2 / 2
     // = -3.04 (semi-implicit Euler lands within 1 cm of it).
     assert!((z("ghost") + 3.04).abs() < 0.02, "ghost at {}", z("ghost"));

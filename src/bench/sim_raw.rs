@@ -66,7 +66,7 @@ impl<'a> RawStepper<'a> {
             .num_threads(threads)
             .build()?;
         // Instances per rayon task: enough to amortize scheduling, few enough to balance.
-        let chunk = (instances.len() / (threads * 8)).max(1);
+        let chunk = (instances.len() / (threads * 32)).max(1);
         Ok(RawStepper {
             pd: PdController::nominal(robot),
             robot,
