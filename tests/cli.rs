@@ -9,6 +9,18 @@ fn gaitforge(args: &[&str]) -> std::process::Output {
         .expect("the binary runs")
 }
 
+/// Runs a verb that must succeed and parses the JSON object it prints as its last line.
+fn json_report(args: &[&str]) -> serde_json::Value {
+    let out = gaitforge(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(stdout.lines().last().expect("some output")).expect("a JSON last line")
+}
+
 #[test]
 fn robots_lists_and_validates_every_builtin_robot() {
     let out = gaitforge(&["robots"]);
@@ -57,7 +69,7 @@ fn robots_check_rejects_a_config_with_a_missing_joint() {
 
 #[test]
 fn raw_sim_bench_ends_with_a_json_object() {
-    let out = gaitforge(&[
+    let report = json_report(&[
         "bench",
         "sim",
         "--raw",
@@ -70,14 +82,6 @@ fn raw_sim_bench_ends_with_a_json_object() {
         "--seconds",
         "0.05",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let last = stdout.lines().last().expect("prints something");
-    let report: serde_json::Value = serde_json::from_str(last).expect("last line is JSON");
     for key in [
         "robot",
         "envs",
@@ -85,7 +89,7 @@ fn raw_sim_bench_ends_with_a_json_object() {
         "physics_steps_per_s",
         "mujoco_version",
     ] {
-        assert!(report.get(key).is_some(), "{key} missing in {last}");
+        assert!(report.get(key).is_some(), "{key} missing in {report}");
     }
     assert_eq!(report["robot"], "go1");
     assert_eq!(report["threads"], 2);
@@ -104,7 +108,7 @@ fn a_missing_robot_is_an_error_not_a_panic() {
 
 #[test]
 fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
-    let out = gaitforge(&[
+    let report = json_report(&[
         "bench",
         "sim",
         "--robot",
@@ -121,13 +125,6 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
         "--rounds",
         "3",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
     for key in [
         "env_steps_per_s",
         "raw_physics_steps_per_s",
@@ -156,7 +153,7 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
 
 #[test]
 fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter() {
-    let out = gaitforge(&[
+    let report = json_report(&[
         "bench",
         "sim",
         "--robot",
@@ -172,13 +169,6 @@ fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter() {
         "--profile",
         "--compare-prefilter",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
     let p = &report["raw_profile"];
     let fractions = p["stage_fractions"].as_object().unwrap();
     let mut parts = 0.0;
@@ -289,7 +279,7 @@ fn train_resume_record_play_eval_end_to_end() {
     assert!(mcap::MessageStream::new(&bytes).unwrap().count() > 0);
 
     let eval = dir.join("eval");
-    let out = gaitforge(&[
+    let report = json_report(&[
         "eval",
         "gait",
         "--policy",
@@ -302,13 +292,6 @@ fn train_resume_record_play_eval_end_to_end() {
         "--out",
         eval.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
     for key in [
         "duty_factor",
         "phase",

@@ -2,10 +2,13 @@
 //! filter callback (`mjcb_contactfilter`).
 //!
 //! MuJoCo's broad phase passes every robot geom to the heightfield's narrow phase, because the
-//! heightfield's bounding box is the whole terrain. The narrow phase then scans the cells under
-//! the geom and skips each triangle prism whose top lies below the geom's lowest point. A trunk
-//! 0.2 m above the local ground still pays for that scan every step: on the curriculum terrain it
-//! was about a third of MuJoCo's collision time for Go1 (`bench sim --profile`).
+//! heightfield's bounding box is the whole terrain. The narrow phase then sets up a convex
+//! collision, scans the cells under the geom and skips each triangle prism whose top lies below
+//! the geom's lowest point. A trunk 0.2 m above the local ground pays for that every step.
+//! (Measured with `bench sim --profile` on the curriculum terrain: a Go1 whose only colliding
+//! geoms were its feet spent 22 instead of 37 microseconds per step in collision. The filter
+//! recovers part of that without changing any contact: `--compare-prefilter` gave a 1.03-1.09x
+//! faster raw step for standing robots, 1.06-1.15x with random actions.)
 //!
 //! The filter does the same test once per pair, cheaply: the geom's exact axis-aligned box in
 //! the heightfield frame, the highest sample under it, and a discard when even that sample
