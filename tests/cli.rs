@@ -152,7 +152,7 @@ fn env_sim_bench_reports_the_overhead_against_raw_stepping() {
 }
 
 #[test]
-fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter() {
+fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter_and_one_thread() {
     let report = json_report(&[
         "bench",
         "sim",
@@ -168,6 +168,9 @@ fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter() {
         "terrains/curriculum.toml",
         "--profile",
         "--compare-prefilter",
+        "--threads",
+        "2",
+        "--compare-one-thread",
     ]);
     let p = &report["raw_profile"];
     let fractions = p["stage_fractions"].as_object().unwrap();
@@ -197,6 +200,16 @@ fn env_sim_bench_profiles_mujoco_and_compares_the_prefilter() {
             .unwrap()
             > 0.0
     );
+    for key in [
+        "env_steps_per_s_one_thread",
+        "thread_scaling",
+        "raw_physics_steps_per_s_one_thread",
+        "raw_thread_scaling",
+    ] {
+        assert!(report[key].as_f64().unwrap() > 0.0, "{key} in {report}");
+    }
+    // `threads` is the env's own pool size after the run: back on 2 after the 1-thread slices.
+    assert_eq!(report["threads"], 2);
 }
 
 /// Issue 6's fast end-to-end check through the binary: train 2 iterations of a tiny config,

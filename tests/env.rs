@@ -60,10 +60,19 @@ fn observation_sizes_match_the_paper() {
 }
 
 fn rollout(threads: usize, terrain: Option<&str>) -> Vec<u32> {
-    let mut e = env("go1", terrain, small(6), threads);
+    rollout_switching(threads, threads, terrain)
+}
+
+/// As [`rollout`], on `first` threads for the first half and `second` for the rest.
+fn rollout_switching(first: usize, second: usize, terrain: Option<&str>) -> Vec<u32> {
+    let mut e = env("go1", terrain, small(6), first);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let mut bits = Vec::new();
-    for _ in 0..60 {
+    for step in 0..60 {
+        if step == 30 {
+            e.set_threads(second).unwrap();
+            assert_eq!(e.threads(), second);
+        }
         let a = random_actions(&mut rng, e.num_envs() * e.num_actions());
         e.step(&a);
         let b = &e.buffers;
@@ -82,6 +91,12 @@ fn rollout(threads: usize, terrain: Option<&str>) -> Vec<u32> {
 #[test]
 fn rollouts_are_bitwise_identical_for_one_and_two_threads() {
     assert_eq!(rollout(1, None), rollout(2, None));
+}
+
+#[test]
+fn switching_the_thread_count_mid_run_changes_nothing() {
+    // What `bench sim --compare-one-thread` relies on.
+    assert_eq!(rollout_switching(2, 1, None), rollout(1, None));
 }
 
 #[test]

@@ -28,6 +28,9 @@ pub struct EnvSimOptions {
     /// Also time raw slices with the heightfield pre-filter off, alternating with the others,
     /// and report the speed-up the filter gives in the same run.
     pub compare_prefilter: bool,
+    /// With more than one thread: also time env and raw slices on one thread, alternating
+    /// with the others in every round, and report the thread scaling measured in the same run.
+    pub compare_one_thread: bool,
 }
 
 /// Steps the full env (PD, physics, state capture, rewards, resets, observations) and, in the
@@ -93,6 +96,8 @@ pub fn env_sim_bench(
     let mut round_ratios = Vec::with_capacity(rounds);
     let prefilter = mj::hfield_prefilter_enabled();
     let (mut off_steps, mut off_time) = (0u64, 0.0f64);
+    let one_thread = opts.compare_one_thread && opts.threads > 1;
+    let (mut single_env, mut single_raw) = ((0usize, 0.0f64), (0u64, 0.0f64));
     for _ in 0..rounds {
         let start = Instant::now();
         let mut steps = 0usize;
@@ -108,6 +113,23 @@ pub fn env_sim_bench(
             mj::set_hfield_prefilter(prefilter);
             off_steps += s;
             off_time += t;
+        }
+        if one_thread {
+            env.set_threads(1)?;
+            raw.set_threads(1)?;
+            let start = Instant::now();
+            let mut steps = 0usize;
+            while steps == 0 || start.elapsed().as_secs_f64() < slice {
+                env.step(&batches[steps % batches.len()]);
+                steps += 1;
+            }
+            single_env.0 += steps;
+            single_env.1 += start.elapsed().as_secs_f64();
+            let (s, t) = raw.run_for(slice);
+            single_raw.0 += s;
+            single_raw.1 += t;
+            env.set_threads(opts.threads)?;
+            raw.set_threads(opts.threads)?;
         }
         let e_rate = (steps * env.num_envs() * decimation) as f64 / e_time;
         round_ratios.push(e_rate / (r_steps as f64 / r_time));
@@ -127,7 +149,7 @@ pub fn env_sim_bench(
         "robot": env.robot().config.name,
         "terrain": terrain.map(|t| t.display().to_string()),
         "envs": opts.envs,
-        "threads": opts.threads,
+        "threads": env.threads(),
         "decimation": decimation,
         "random_actions": opts.random_actions,
         "policy_steps": env_steps * env.num_envs(),
@@ -150,6 +172,10 @@ pub fn env_sim_bench(
         "hfield_prefilter": prefilter,
         "raw_physics_steps_per_s_prefilter_off": opts.compare_prefilter.then(|| off_steps as f64 / off_time),
         "prefilter_speedup": opts.compare_prefilter.then(|| raw_per_s / (off_steps as f64 / off_time)),
+        "env_steps_per_s_one_thread": one_thread.then(|| (single_env.0 * env.num_envs()) as f64 / single_env.1),
+        "thread_scaling": one_thread.then(|| env_steps_per_s / ((single_env.0 * env.num_envs()) as f64 / single_env.1)),
+        "raw_physics_steps_per_s_one_thread": one_thread.then(|| single_raw.0 as f64 / single_raw.1),
+        "raw_thread_scaling": one_thread.then(|| raw_per_s / (single_raw.0 as f64 / single_raw.1)),
         "env_overrides": opts.overrides,
     }))
 }

@@ -65,8 +65,7 @@ impl<'a> RawStepper<'a> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()?;
-        // Instances per rayon task: enough to amortize scheduling, few enough to balance.
-        let chunk = (instances.len() / (threads * 32)).max(1);
+        let chunk = chunk_for(instances.len(), threads);
         Ok(RawStepper {
             pd: PdController::nominal(robot),
             robot,
@@ -78,6 +77,16 @@ impl<'a> RawStepper<'a> {
             pool,
             fatal_errors: AtomicU64::new(0),
         })
+    }
+
+    /// Steps with `threads` workers from the next batch on.
+    pub fn set_threads(&mut self, threads: usize) -> anyhow::Result<()> {
+        anyhow::ensure!(threads > 0, "--threads must be at least 1");
+        self.pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        self.chunk = chunk_for(self.instances.len(), threads);
+        Ok(())
     }
 
     /// Turns on MuJoCo's stage timers (process-wide) and per-step tallies of contacts,
@@ -211,6 +220,11 @@ impl<'a> RawStepper<'a> {
             .max()
             .unwrap_or(0)
     }
+}
+
+/// Instances per rayon task: enough to amortize scheduling, few enough to balance the threads.
+fn chunk_for(instances: usize, threads: usize) -> usize {
+    (instances / (threads * 32)).max(1)
 }
 
 /// Running sums over one instance's steps (profiling only).

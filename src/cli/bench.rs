@@ -59,6 +59,10 @@ pub struct SimArgs {
     /// `prefilter_speedup`.
     #[arg(long, conflicts_with = "no_prefilter")]
     pub compare_prefilter: bool,
+    /// Env bench with --threads above 1: also time env and raw slices on one thread in the
+    /// same rounds, and report `thread_scaling` and `raw_thread_scaling`.
+    #[arg(long)]
+    pub compare_one_thread: bool,
 }
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
@@ -99,6 +103,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     overrides: args.overrides.clone(),
                     profile: args.profile,
                     compare_prefilter: args.compare_prefilter,
+                    compare_one_thread: args.compare_one_thread,
                 };
                 eprintln!(
                     "stepping {} envs of {} and raw MuJoCo, {:.1} s each in alternating slices, with {} thread(s)...",

@@ -140,6 +140,16 @@ pub enum EnvError {
     Threads { threads: usize, reason: String },
 }
 
+fn worker_pool(threads: usize) -> Result<rayon::ThreadPool, EnvError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| EnvError::Threads {
+            threads,
+            reason: e.to_string(),
+        })
+}
+
 impl VecEnv {
     /// Builds `cfg.num_envs` envs of the robot at `robot_config`, on `terrain` (a preset path;
     /// `None` keeps the robot's flat floor), stepping with `threads` workers (0 = all cores).
@@ -201,13 +211,7 @@ impl VecEnv {
             dones: vec![false; n],
             timeouts: vec![false; n],
         };
-        let pool_threads = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| EnvError::Threads {
-                threads,
-                reason: e.to_string(),
-            })?;
+        let pool_threads = worker_pool(threads)?;
         let mut env = VecEnv {
             shared: Shared {
                 robot,
@@ -254,6 +258,18 @@ impl VecEnv {
     /// Where env `env`'s next episode spawns (world; z is the ground there).
     fn spawn_origin(&self, env: usize) -> [f64; 3] {
         self.curriculum.as_ref().map_or([0.0; 3], |c| c.origin(env))
+    }
+
+    /// Steps with `threads` workers from now on (0 = all cores). Results do not depend on the
+    /// thread count, so this may change between any two steps.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), EnvError> {
+        self.pool_threads = worker_pool(threads)?;
+        Ok(())
+    }
+
+    /// Worker threads the env steps with.
+    pub fn threads(&self) -> usize {
+        self.pool_threads.current_num_threads()
     }
 
     pub fn num_envs(&self) -> usize {
