@@ -99,13 +99,7 @@ pub fn env_sim_bench(
     let one_thread = opts.compare_one_thread && opts.threads > 1;
     let (mut single_env, mut single_raw) = ((0usize, 0.0f64), (0u64, 0.0f64));
     for _ in 0..rounds {
-        let start = Instant::now();
-        let mut steps = 0usize;
-        while steps == 0 || start.elapsed().as_secs_f64() < slice {
-            env.step(&batches[steps % batches.len()]);
-            steps += 1;
-        }
-        let e_time = start.elapsed().as_secs_f64();
+        let (steps, e_time) = env_slice(&mut env, &batches, slice);
         let (r_steps, r_time) = raw.run_for(slice);
         if opts.compare_prefilter {
             mj::set_hfield_prefilter(false);
@@ -117,14 +111,9 @@ pub fn env_sim_bench(
         if one_thread {
             env.set_threads(1)?;
             raw.set_threads(1)?;
-            let start = Instant::now();
-            let mut steps = 0usize;
-            while steps == 0 || start.elapsed().as_secs_f64() < slice {
-                env.step(&batches[steps % batches.len()]);
-                steps += 1;
-            }
+            let (steps, time) = env_slice(&mut env, &batches, slice);
             single_env.0 += steps;
-            single_env.1 += start.elapsed().as_secs_f64();
+            single_env.1 += time;
             let (s, t) = raw.run_for(slice);
             single_raw.0 += s;
             single_raw.1 += t;
@@ -178,4 +167,16 @@ pub fn env_sim_bench(
         "raw_thread_scaling": one_thread.then(|| raw_per_s / (single_raw.0 as f64 / single_raw.1)),
         "env_overrides": opts.overrides,
     }))
+}
+
+/// Env steps (cycling through `batches` of actions) for at least `seconds`, and at least one:
+/// (steps, elapsed s).
+fn env_slice(env: &mut VecEnv, batches: &[Vec<f32>], seconds: f64) -> (usize, f64) {
+    let start = Instant::now();
+    let mut steps = 0usize;
+    while steps == 0 || start.elapsed().as_secs_f64() < seconds {
+        env.step(&batches[steps % batches.len()]);
+        steps += 1;
+    }
+    (steps, start.elapsed().as_secs_f64())
 }
