@@ -17,7 +17,7 @@
 //! the geom; so contacts, and every simulated number, are unchanged. Every other pair gets
 //! MuJoCo's default contype/conaffinity rule, which the callback replaces.
 //!
-//! `tests/mj_wrapper.rs` checks the claim against MuJoCo itself: random geoms over a rough
+//! `tests/hfield_prefilter.rs` checks the claim against MuJoCo itself: random geoms over a rough
 //! heightfield never lose a contact, and trajectories with and without the filter agree bit for
 //! bit.
 
