@@ -133,6 +133,9 @@ pub fn env_sim_bench(
     let mut sorted = round_ratios.clone();
     sorted.sort_by(f64::total_cmp);
     let median_ratio = sorted[sorted.len() / 2];
+    let raw_off_per_s = opts.compare_prefilter.then(|| off_steps as f64 / off_time);
+    let env_one_per_s = one_thread.then(|| (single_env.0 * env.num_envs()) as f64 / single_env.1);
+    let raw_one_per_s = one_thread.then(|| single_raw.0 as f64 / single_raw.1);
     Ok(json!({
         "bench": "sim_env",
         "robot": env.robot().config.name,
@@ -159,12 +162,12 @@ pub fn env_sim_bench(
         "raw_fatal_errors": raw.fatal_errors(),
         "raw_profile": raw.profile(),
         "hfield_prefilter": prefilter,
-        "raw_physics_steps_per_s_prefilter_off": opts.compare_prefilter.then(|| off_steps as f64 / off_time),
-        "prefilter_speedup": opts.compare_prefilter.then(|| raw_per_s / (off_steps as f64 / off_time)),
-        "env_steps_per_s_one_thread": one_thread.then(|| (single_env.0 * env.num_envs()) as f64 / single_env.1),
-        "thread_scaling": one_thread.then(|| env_steps_per_s / ((single_env.0 * env.num_envs()) as f64 / single_env.1)),
-        "raw_physics_steps_per_s_one_thread": one_thread.then(|| single_raw.0 as f64 / single_raw.1),
-        "raw_thread_scaling": one_thread.then(|| raw_per_s / (single_raw.0 as f64 / single_raw.1)),
+        "raw_physics_steps_per_s_prefilter_off": raw_off_per_s,
+        "prefilter_speedup": raw_off_per_s.map(|r| raw_per_s / r),
+        "env_steps_per_s_one_thread": env_one_per_s,
+        "thread_scaling": env_one_per_s.map(|r| env_steps_per_s / r),
+        "raw_physics_steps_per_s_one_thread": raw_one_per_s,
+        "raw_thread_scaling": raw_one_per_s.map(|r| raw_per_s / r),
         "env_overrides": opts.overrides,
     }))
 }

@@ -61,10 +61,7 @@ impl<'a> RawStepper<'a> {
         substeps: usize,
     ) -> anyhow::Result<RawStepper<'a>> {
         anyhow::ensure!(!instances.is_empty(), "--envs must be at least 1");
-        anyhow::ensure!(threads > 0, "--threads must be at least 1");
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
+        let pool = worker_pool(threads)?;
         let chunk = chunk_for(instances.len(), threads);
         Ok(RawStepper {
             pd: PdController::nominal(robot),
@@ -81,10 +78,7 @@ impl<'a> RawStepper<'a> {
 
     /// Steps with `threads` workers from the next batch on.
     pub fn set_threads(&mut self, threads: usize) -> anyhow::Result<()> {
-        anyhow::ensure!(threads > 0, "--threads must be at least 1");
-        self.pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
+        self.pool = worker_pool(threads)?;
         self.chunk = chunk_for(self.instances.len(), threads);
         Ok(())
     }
@@ -155,13 +149,9 @@ impl<'a> RawStepper<'a> {
             fractions.insert(stage.label().into(), json!(f));
         }
         fractions.insert("other".into(), json!(1.0 - covered));
-        let mut sum = StepTally::default();
-        for t in tallies {
-            sum.steps += t.steps;
-            sum.contacts += t.contacts;
-            sum.rows += t.rows;
-            sum.iterations += t.iterations;
-        }
+        let sum = tallies
+            .iter()
+            .fold(StepTally::default(), |a, b| a.merged(b));
         let per_step = |v: u64| v as f64 / sum.steps.max(1) as f64;
         let timed_steps: u64 = self
             .instances
@@ -222,6 +212,13 @@ impl<'a> RawStepper<'a> {
     }
 }
 
+fn worker_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    anyhow::ensure!(threads > 0, "--threads must be at least 1");
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?)
+}
+
 /// Instances per rayon task: enough to amortize scheduling, few enough to balance the threads.
 fn chunk_for(instances: usize, threads: usize) -> usize {
     (instances / (threads * 32)).max(1)
@@ -242,6 +239,15 @@ impl StepTally {
         self.contacts += d.contacts().len() as u64;
         self.rows += d.constraint_rows() as u64;
         self.iterations += d.solver_iterations() as u64;
+    }
+
+    fn merged(self, other: &StepTally) -> StepTally {
+        StepTally {
+            steps: self.steps + other.steps,
+            contacts: self.contacts + other.contacts,
+            rows: self.rows + other.rows,
+            iterations: self.iterations + other.iterations,
+        }
     }
 }
 
