@@ -5,6 +5,7 @@
 //! prior that keeps the gait; a proprioceptive LSTM student is distilled from the teacher.
 #![deny(unsafe_code)]
 
+pub mod atomic_write;
 pub mod bench;
 pub mod checkpoint;
 pub mod cli;

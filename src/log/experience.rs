@@ -423,7 +423,16 @@ mod tests {
         assert_eq!(back.states().len(), 250);
         let names: Vec<&str> = meta.layout.iter().map(String::as_str).collect();
         read_experience_for(&path, &names).unwrap();
-        assert!(!crate::plot::temp_path(&path).exists());
+        let dir = path.parent().unwrap();
+        let stale = std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(Result::ok)
+            .any(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(".round.mcap.tmp-")
+            });
+        assert!(!stale, "a temporary file remains in {}", dir.display());
     }
 
     #[test]

@@ -4,14 +4,13 @@
 //! success), and a whole-file reader that turns every failure into a [`DatasetError`].
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
 use super::DatasetError;
-use crate::plot::temp_path;
+use crate::atomic_write::AtomicFile;
 
 /// Writes an MCAP file of JSON messages to a temporary file beside `path`; [`finish`] renames
 /// it into place, so `path` is either absent, the previous file, or complete. Dropped without
@@ -21,17 +20,17 @@ use crate::plot::temp_path;
 pub struct JsonMcapWriter {
     path: PathBuf,
     tmp: PathBuf,
-    writer: Option<mcap::Writer<BufWriter<File>>>,
+    writer: Option<mcap::Writer<BufWriter<AtomicFile>>>,
     sequences: BTreeMap<u16, u32>,
 }
 
 impl JsonMcapWriter {
     pub fn create(path: &Path) -> Result<JsonMcapWriter, DatasetError> {
-        let tmp = temp_path(path);
-        let file = File::create(&tmp).map_err(|source| DatasetError::Io {
-            path: tmp.clone(),
+        let file = AtomicFile::create(path).map_err(|source| DatasetError::Io {
+            path: path.to_path_buf(),
             source,
         })?;
+        let tmp = file.temp_path().to_path_buf();
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .compression_threads(0)
@@ -51,7 +50,7 @@ impl JsonMcapWriter {
         })
     }
 
-    fn inner(&mut self) -> &mut mcap::Writer<BufWriter<File>> {
+    fn inner(&mut self) -> &mut mcap::Writer<BufWriter<AtomicFile>> {
         self.writer
             .as_mut()
             .expect("JsonMcapWriter used after finish")
@@ -124,12 +123,7 @@ impl JsonMcapWriter {
             path: self.tmp.clone(),
             source: e.into_error(),
         })?;
-        file.sync_all().map_err(|source| DatasetError::Io {
-            path: self.tmp.clone(),
-            source,
-        })?;
-        drop(file);
-        std::fs::rename(&self.tmp, &self.path).map_err(|source| DatasetError::Io {
+        file.commit().map_err(|source| DatasetError::Io {
             path: self.path.clone(),
             source,
         })
@@ -138,10 +132,8 @@ impl JsonMcapWriter {
 
 impl Drop for JsonMcapWriter {
     fn drop(&mut self) {
-        if let Some(writer) = self.writer.take() {
-            drop(writer);
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+        // The temporary file removes itself when the unfinished writer drops.
+        self.writer.take();
     }
 }
 

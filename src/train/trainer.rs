@@ -335,9 +335,7 @@ fn save(
 fn write_config(cfg: &TrainConfig, out_dir: &Path) -> anyhow::Result<()> {
     let path = out_dir.join(CONFIG_FILE);
     let text = toml::to_string_pretty(cfg).context("serializing the config")?;
-    let tmp = path.with_extension("toml.tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, &path))
+    crate::atomic_write::write_atomic(&path, text.as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
