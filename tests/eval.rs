@@ -275,23 +275,39 @@ fn marching_go1_trots() {
 }
 
 #[test]
-fn the_driver_writes_commands_the_way_the_env_encodes_them() {
+fn a_new_command_reaches_the_observation_at_once_and_only_its_slots() {
+    use gaitforge::env::ObsBlock;
     use gaitforge::eval::Driver;
+    use gaitforge::policy::FnPolicy;
     let mut env = eval_env("hexapod");
     let size = env.actor_layout.size;
-    let mut policy = ZeroPolicy;
-    let mut d = Driver::new(&mut env, &mut policy);
-    d.step([0.4, -0.2, 0.7]);
-    // The env now observes with that command; patching it again must change nothing.
-    let env_row = d.env.buffers.actor_obs[..size].to_vec();
-    d.step([0.4, -0.2, 0.7]);
-    assert_eq!(d.last_observation(), &env_row[..]);
-    // A new command shows up in the policy's input at once, and only in the command slots.
-    let env_row = d.env.buffers.actor_obs[..size].to_vec();
-    d.step([-0.3, 0.0, 0.0]);
-    let names = d.env.actor_layout.slot_names();
-    for (k, name) in names.iter().enumerate() {
-        let changed = d.last_observation()[k] != env_row[k];
-        assert_eq!(changed, name.starts_with("cmd_"), "{name}");
+    let before = env.buffers.actor_obs[..size].to_vec();
+    let command = [0.4, -0.2, 0.7];
+    env.set_command(0, command);
+    let after = env.buffers.actor_obs[..size].to_vec();
+    // The command block holds the command in the velocities' scales (docs/observations.md).
+    let o = env.config().obs.clone();
+    let expected = [
+        (0.4 * o.lin_vel_scale) as f32,
+        (-0.2 * o.lin_vel_scale) as f32,
+        (0.7 * o.ang_vel_scale) as f32,
+    ];
+    let span = env.actor_layout.span(ObsBlock::Commands).unwrap().clone();
+    assert_eq!(&after[span.range()], &expected[..]);
+    for k in (0..size).filter(|k| !span.range().contains(k)) {
+        assert_eq!(after[k].to_bits(), before[k].to_bits(), "slot {k} changed");
     }
+    // The driver feeds the policy that row: the command it steps under, never the previous one.
+    let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let log = std::rc::Rc::clone(&seen);
+    let mut policy = FnPolicy::new(move |_, obs: &[f32], act: &mut [f32]| {
+        log.borrow_mut().push(obs[span.range()].to_vec());
+        act.fill(0.0);
+    });
+    let mut d = Driver::new(&mut env, &mut policy);
+    d.step(command);
+    d.step([-0.3, 0.0, 0.0]);
+    let seen = seen.borrow();
+    assert_eq!(seen[0], expected.to_vec());
+    assert_eq!(seen[1], vec![(-0.3 * o.lin_vel_scale) as f32, 0.0, 0.0]);
 }

@@ -5,9 +5,10 @@ use rand_chacha::ChaCha8Rng;
 
 use super::commands::Command;
 use super::gait::{GaitClock, desired_contact};
+use super::observation::{BlockSpan, ObsInput, ObsLayout, ObsWriter};
 use super::randomization::{GainDraw, ModelVariant, draw, symmetric};
 use super::rewards::{REWARD_TERMS, RewardInput, tracking_lin_vel};
-use super::{EnvConfig, ObsBlock, RobotState};
+use super::{EnvConfig, RobotState};
 use crate::control::PdController;
 use crate::mj::{Data, Warning};
 use crate::robot::Robot;
@@ -381,143 +382,47 @@ impl EnvSlot {
         total
     }
 
-    /// Writes `blocks` back to back into `out` (their total size).
+    /// Writes the observation laid out as `layout` into `out` (`[layout.size]`), noise-free
+    /// unless `noise` and the env config asks for sensor noise.
     pub fn write_blocks(
         &mut self,
         cx: &StepContext,
-        blocks: &[ObsBlock],
+        layout: &ObsLayout,
         out: &mut [f32],
         noise: bool,
     ) {
-        let mut offset = 0;
-        for &block in blocks {
-            let size = block.size(cx.robot);
-            self.observe(cx, block, &mut out[offset..offset + size], noise);
-            offset += size;
+        debug_assert_eq!(out.len(), layout.size);
+        for span in &layout.blocks {
+            self.write_block(cx, span, &mut out[span.range()], noise);
         }
-        debug_assert_eq!(offset, out.len());
     }
 
-    /// Writes observation `block` of this env into `out` (its size), noise-free unless
-    /// `noise` and the block carries sensor noise.
-    pub fn observe(&mut self, cx: &StepContext, block: ObsBlock, out: &mut [f32], noise: bool) {
+    /// Writes one block of this env into `out` (its span's length).
+    pub fn write_block(
+        &mut self,
+        cx: &StepContext,
+        span: &BlockSpan,
+        out: &mut [f32],
+        noise: bool,
+    ) {
         let o = &cx.cfg.obs;
-        let s = &self.state;
-        let robot = cx.robot;
-        let level = if noise && o.noise { o.noise_level } else { 0.0 };
-        let rng = &mut self.rng;
-        let mut put = |i: &mut usize, value: f64, amp: f64| {
-            let noisy = if amp > 0.0 {
-                value + symmetric(rng, amp)
-            } else {
-                value
-            };
-            out[*i] = noisy.clamp(-o.clip, o.clip) as f32;
-            *i += 1;
+        let input = ObsInput {
+            robot: cx.robot,
+            cfg: o,
+            state: &self.state,
+            actions: &self.actions,
+            command: self.command.velocity,
+            clock: &self.clock,
+            variant: &cx.pool[self.variant],
+            gains: &self.gains,
+            push: self.push,
+            max_contact_force: cx.max_contact_force,
+            ground: cx.ground,
+            scan: cx.scan,
+            noise_level: if noise && o.noise { o.noise_level } else { 0.0 },
         };
-        let mut i = 0;
-        match block {
-            ObsBlock::Proprio => {
-                for v in s.ang_vel {
-                    put(
-                        &mut i,
-                        v * o.ang_vel_scale,
-                        level * o.noise_ang_vel * o.ang_vel_scale,
-                    );
-                }
-                for g in s.projected_gravity {
-                    put(&mut i, g, level * o.noise_gravity);
-                }
-                for (q, q0) in s.q.iter().zip(&robot.config.nominal_pose) {
-                    put(
-                        &mut i,
-                        (q - q0) * o.dof_pos_scale,
-                        level * o.noise_dof_pos * o.dof_pos_scale,
-                    );
-                }
-                for qd in &s.qdot {
-                    put(
-                        &mut i,
-                        qd * o.dof_vel_scale,
-                        level * o.noise_dof_vel * o.dof_vel_scale,
-                    );
-                }
-                for a in &self.actions {
-                    put(&mut i, *a, 0.0);
-                }
-            }
-            ObsBlock::Commands => {
-                let [vx, vy, wz] = self.command.velocity;
-                put(&mut i, vx * o.lin_vel_scale, 0.0);
-                put(&mut i, vy * o.lin_vel_scale, 0.0);
-                put(&mut i, wz * o.ang_vel_scale, 0.0);
-            }
-            ObsBlock::GaitClock => {
-                let feet = self.clock.foot_offsets.len();
-                for k in 0..feet {
-                    put(
-                        &mut i,
-                        (std::f64::consts::TAU * self.clock.foot_phase(k)).sin(),
-                        0.0,
-                    );
-                }
-                for k in 0..feet {
-                    put(
-                        &mut i,
-                        (std::f64::consts::TAU * self.clock.foot_phase(k)).cos(),
-                        0.0,
-                    );
-                }
-            }
-            ObsBlock::Privileged => {
-                let variant = &cx.pool[self.variant];
-                for v in s.lin_vel {
-                    put(&mut i, v * o.lin_vel_scale, 0.0);
-                }
-                put(&mut i, variant.friction, 0.0);
-                // Newtons are large next to the other slots: express forces in body weights.
-                let weight = cx.max_contact_force.max(1e-6);
-                for f in &s.foot_force {
-                    for c in f {
-                        put(&mut i, c / weight, 0.0);
-                    }
-                }
-                put(&mut i, self.push[0], 0.0);
-                put(&mut i, self.push[1], 0.0);
-                for c in &s.penalized_contact {
-                    put(&mut i, *c as u8 as f64, 0.0);
-                }
-                put(&mut i, variant.payload, 0.0);
-                for x in variant.payload_offset {
-                    put(&mut i, x, 0.0);
-                }
-                put(&mut i, self.gains.kp_scale, 0.0);
-                put(&mut i, self.gains.kd_scale, 0.0);
-            }
-            ObsBlock::HeightScan => {
-                cx.scan.scan(cx.ground, s.base_pos, s.yaw, out);
-                let amp = level * o.noise_height;
-                for v in out.iter_mut() {
-                    let noisy = *v as f64 + symmetric(rng, amp);
-                    *v = noisy.clamp(-o.clip, o.clip) as f32;
-                }
-                i = out.len();
-            }
-            ObsBlock::AmpState => {
-                for q in &s.q {
-                    put(&mut i, *q, 0.0);
-                }
-                for qd in &s.qdot {
-                    put(&mut i, *qd, 0.0);
-                }
-                for v in s.lin_vel {
-                    put(&mut i, v, 0.0);
-                }
-                for w in s.ang_vel {
-                    put(&mut i, w, 0.0);
-                }
-            }
-        }
-        debug_assert_eq!(i, out.len());
+        let mut w = ObsWriter::new(out, o.clip, &mut self.rng);
+        span.block.write(&input, &mut w);
+        debug_assert_eq!(w.written(), span.slots.len(), "block {}", span.block.name());
     }
 }

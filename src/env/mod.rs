@@ -18,7 +18,7 @@ pub use config::{
 };
 pub use env_slot::{EpisodeEnd, EpisodeSummary, env_rng};
 pub use gait::{GaitClock, desired_contact};
-pub use observation::{BlockSpan, ObsBlock, ObsLayout, SCAN_POINTS, SCAN_X, SCAN_Y};
+pub use observation::{BlockSpan, ObsBlock, ObsInput, ObsLayout, ObsShape, ObsWriter};
 pub use randomization::{GainDraw, ModelVariant, build_model_pool, ground_geoms};
 pub use rewards::{REWARD_TERMS, RewardInput, RewardTerm};
 pub use robot_state::RobotState;

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::env_slot::{EnvSlot, EpisodeEnd, EpisodeSummary, StepContext};
 use super::randomization::{ModelVariant, build_model_pool};
 use super::rewards::REWARD_TERMS;
-use super::{EnvConfig, ObsBlock, ObsLayout};
+use super::{EnvConfig, ObsBlock, ObsLayout, ObsShape};
 use crate::mj::Data;
 use crate::robot::Robot;
 use crate::terrain::{
@@ -197,9 +197,13 @@ impl VecEnv {
             weight
         };
         let nominal_foot_xy = nominal_foot_xy(&robot);
-        let actor_layout = ObsLayout::new(&robot, &cfg.actor_obs);
-        let critic_layout = ObsLayout::new(&robot, &cfg.critic_obs);
-        let amp_layout = ObsLayout::new(&robot, &[ObsBlock::AmpState]);
+        let shape = ObsShape {
+            robot: &robot,
+            scan: &scan,
+        };
+        let actor_layout = ObsLayout::new(&shape, &cfg.actor_obs);
+        let critic_layout = ObsLayout::new(&shape, &cfg.critic_obs);
+        let amp_layout = ObsLayout::new(&shape, &[ObsBlock::AmpState]);
         let n = cfg.num_envs;
         let buffers = EnvBuffers {
             actor_obs: vec![0.0; n * actor_layout.size],
@@ -338,10 +342,22 @@ impl VecEnv {
     pub fn command(&self, i: usize) -> [f64; 3] {
         self.slots[i].command.velocity
     }
-    /// Overrides env `i`'s command (evaluation, recording); heading mode still steers the yaw
-    /// rate if enabled.
+    /// Overrides env `i`'s command (evaluation, recording) and rewrites the command block of its
+    /// actor and critic observations, so the next action already sees it. Heading mode still
+    /// steers the yaw rate at the next step if enabled.
     pub fn set_command(&mut self, i: usize, velocity: [f64; 3]) {
         self.slots[i].command.velocity = velocity;
+        let cx = self.shared.context();
+        let slot = &mut self.slots[i];
+        for (layout, rows) in [
+            (&self.actor_layout, &mut self.buffers.actor_obs),
+            (&self.critic_layout, &mut self.buffers.critic_obs),
+        ] {
+            if let Some(span) = layout.span(ObsBlock::Commands) {
+                let row = &mut rows[i * layout.size..(i + 1) * layout.size];
+                slot.write_block(&cx, span, &mut row[span.range()], false);
+            }
+        }
     }
     /// Env `i`'s randomized model variant.
     pub fn variant(&self, i: usize) -> &ModelVariant {
@@ -393,6 +409,7 @@ impl VecEnv {
             let slots = &mut self.slots;
             let b = &mut self.buffers;
             let sums = &mut self.tracking_sums;
+            let (amp_layout, critic_layout) = (&self.amp_layout, &self.critic_layout);
             self.pool_threads.install(|| {
                 slots
                     .par_iter_mut()
@@ -418,8 +435,8 @@ impl VecEnv {
                                 // last valid rows instead.
                                 if end != EpisodeEnd::PhysicsBlowUp {
                                     *sum += slot.last_tracking;
-                                    slot.write_blocks(&cx, &[ObsBlock::AmpState], t_amp, false);
-                                    slot.write_blocks(&cx, &cx.cfg.critic_obs, t_critic, false);
+                                    slot.write_blocks(&cx, amp_layout, t_amp, false);
+                                    slot.write_blocks(&cx, critic_layout, t_critic, false);
                                 }
                                 slot.finish(end);
                             } else {
@@ -511,6 +528,7 @@ impl VecEnv {
         let cx = self.shared.context();
         let slots = &mut self.slots;
         let b = &mut self.buffers;
+        let layouts = (&self.actor_layout, &self.critic_layout, &self.amp_layout);
         self.pool_threads.install(|| {
             slots
                 .par_iter_mut()
@@ -518,9 +536,9 @@ impl VecEnv {
                 .zip(b.critic_obs.par_chunks_mut(c))
                 .zip(b.amp_obs.par_chunks_mut(m))
                 .for_each(|(((slot, actor), critic), amp)| {
-                    slot.write_blocks(&cx, &cx.cfg.actor_obs, actor, true);
-                    slot.write_blocks(&cx, &cx.cfg.critic_obs, critic, false);
-                    slot.write_blocks(&cx, &[ObsBlock::AmpState], amp, false);
+                    slot.write_blocks(&cx, layouts.0, actor, true);
+                    slot.write_blocks(&cx, layouts.1, critic, false);
+                    slot.write_blocks(&cx, layouts.2, amp, false);
                 })
         });
     }

@@ -1,7 +1,7 @@
 //! Driving env 0 of a [`VecEnv`] with a [`Policy`] under commands chosen step by step: the
 //! shared loop of recording, playing and evaluating.
 
-use crate::env::{EnvConfig, ObsBlock, VecEnv};
+use crate::env::{EnvConfig, VecEnv};
 use crate::policy::Policy;
 
 /// The env settings for recording, playing and evaluating, from the config a policy was
@@ -35,8 +35,6 @@ pub struct Driver<'a> {
     pub policy: &'a mut dyn Policy,
     obs: Vec<f32>,
     actions: Vec<f32>,
-    /// Where the command block sits in the actor observation, if it has one.
-    commands_at: Option<usize>,
     /// Falls (episode ends other than timeouts) so far.
     pub falls: u32,
     /// Episode ends of any kind so far.
@@ -50,17 +48,10 @@ impl<'a> Driver<'a> {
     pub fn new(env: &'a mut VecEnv, policy: &'a mut dyn Policy) -> Driver<'a> {
         env.reset_all();
         policy.reset();
-        let commands_at = env
-            .actor_layout
-            .blocks
-            .iter()
-            .find(|b| b.block == ObsBlock::Commands)
-            .map(|b| b.offset);
         let n = env.num_envs() * env.num_actions();
         Driver {
             obs: vec![0.0; env.actor_layout.size],
             actions: vec![0.0; n],
-            commands_at,
             env,
             policy,
             falls: 0,
@@ -69,25 +60,14 @@ impl<'a> Driver<'a> {
         }
     }
 
-    /// One policy step under `command` (vx, vy, yaw rate). The command is set before the
-    /// policy acts and written into the observation it sees (the env computed that
-    /// observation with the previous command), so the policy never lags a command change.
+    /// One policy step under `command` (vx, vy, yaw rate). The env sets the command before the
+    /// policy acts and rewrites it into the observation the policy sees, so the policy never
+    /// lags a command change.
     pub fn step(&mut self, command: [f64; 3]) -> StepOutcome {
         self.env.set_command(0, command);
         let size = self.env.actor_layout.size;
         self.obs
             .copy_from_slice(&self.env.buffers.actor_obs[..size]);
-        if let Some(at) = self.commands_at {
-            let o = &self.env.config().obs;
-            let scaled = [
-                command[0] * o.lin_vel_scale,
-                command[1] * o.lin_vel_scale,
-                command[2] * o.ang_vel_scale,
-            ];
-            for (k, v) in scaled.iter().enumerate() {
-                self.obs[at + k] = v.clamp(-o.clip, o.clip) as f32;
-            }
-        }
         let na = self.env.num_actions();
         self.policy.act(&self.obs, &mut self.actions[..na]);
         self.env.step(&self.actions);
