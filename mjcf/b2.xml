@@ -2,7 +2,7 @@
   Unitree B2 quadruped for gaitforge: primitive geoms only (no meshes), written from the
   figures below.
 
-  Figures (DESIGN.md section 4 table; source: Unitree's own B2 robot description):
+  Figures (docs/robots.md, "Unitree B2"; source: Unitree's own B2 robot description):
     total mass 83.5 kg. Sum of the table's link masses: trunk 40.84 + 4 x (hip 2.529 +
       thigh 7.455 + calf 0.679) = 83.492 kg, i.e. within 0.008 kg (rounding),
       so there is no remainder to place; the model's total is 83.492 kg.

@@ -2,7 +2,7 @@
   Unitree GO1 quadruped for gaitforge: primitive geoms only (no meshes), written from the
   figures below.
 
-  Figures (DESIGN.md section 4 table; source: MuJoCo Menagerie unitree_go1):
+  Figures (docs/robots.md, "Unitree Go1"; source: MuJoCo Menagerie unitree_go1):
     total mass 12.74 kg. Sum of the table's link masses: trunk 5.204 + 4 x (hip 0.68 +
       thigh 1.009 + calf 0.196) = 12.744 kg, i.e. within 0.004 kg (rounding),
       so there is no remainder to place; the model's total is 12.744 kg.

@@ -2,7 +2,7 @@
   Unitree GO2 quadruped for gaitforge: primitive geoms only (no meshes), written from the
   figures below.
 
-  Figures (DESIGN.md section 4 table; source: MuJoCo Menagerie unitree_go2):
+  Figures (docs/robots.md, "Unitree Go2"; source: MuJoCo Menagerie unitree_go2):
     total mass 15.21 kg. Sum of the table's link masses: trunk 6.921 + 4 x (hip 0.678 +
       thigh 1.152 + calf 0.241) = 15.205 kg, i.e. within 0.005 kg (rounding),
       so there is no remainder to place; the model's total is 15.205 kg.

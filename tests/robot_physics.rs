@@ -15,7 +15,7 @@ fn load(name: &str) -> Robot {
     Robot::load(robot_config_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// The `total mass: X kg` figure written in the MJCF header comment (from DESIGN.md's table,
+/// The `total mass: X kg` figure written in the MJCF header comment (docs/robots.md: the source's,
 /// or ours for the hexapod).
 fn header_mass(robot: &Robot) -> f64 {
     let text = std::fs::read_to_string(&robot.mjcf_path).unwrap();

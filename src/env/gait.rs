@@ -8,7 +8,7 @@ fn normal_cdf(x: f64) -> f64 {
 
 /// Desired contact of a foot at phase `phi` (cycles, any real): a square wave that is 1 in
 /// stance, phi mod 1 in [0, duty), and 0 in swing, smoothed by normal CDFs of std `kappa`.
-/// For duty 0.5 this is DESIGN.md's C = Phi(phi)(1 - Phi(phi - 0.5)) + Phi(phi - 1)(1 -
+/// For duty 0.5 this is docs/rewards.md's C = Phi(phi)(1 - Phi(phi - 0.5)) + Phi(phi - 1)(1 -
 /// Phi(phi - 1.5)), each Phi with std kappa.
 #[inline]
 pub fn desired_contact(phi: f64, duty: f64, kappa: f64) -> f64 {

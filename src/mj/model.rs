@@ -51,7 +51,7 @@ pub enum JointKind {
     Hinge,
 }
 
-/// One heightfield's shape and data, see DESIGN.md section 4 for the conventions.
+/// One heightfield's shape and data; conventions: docs/terrain.md, "The MuJoCo heightfield".
 #[derive(Debug, Clone, Copy)]
 pub struct Hfield<'a> {
     pub nrow: usize,

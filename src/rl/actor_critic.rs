@@ -1,7 +1,7 @@
 //! The PPO actor-critic: a Gaussian policy pi(a | o) = N(mu(o), diag(sigma^2)) with a
 //! state-independent log-std, and a value function V.
 //!
-//! Architectures (DESIGN.md section 7):
+//! Architectures (docs/learning.md, "Networks"):
 //! - stage 1: actor MLP `[128, 128, 64]` and critic MLP `[128, 256, 128]` on the same
 //!   observation; their first layers are stacked into one GEMM ([`MlpPair`]);
 //! - separate critic input (asymmetric actor-critic): two plain MLPs;

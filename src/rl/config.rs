@@ -1,5 +1,5 @@
 //! PPO and actor-critic configuration. Defaults are rsl_rl / legged_gym's
-//! (`LeggedRobotCfgPPO`), see DESIGN.md section 7.
+//! (`LeggedRobotCfgPPO`), see docs/learning.md, "PPO" and "Networks".
 
 use serde::{Deserialize, Serialize};
 

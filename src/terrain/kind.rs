@@ -1,6 +1,6 @@
 use serde::{Deserialize, Serialize};
 
-/// The terrain types a tile can have. Level property and range per type: DESIGN.md section 5.
+/// The terrain types a tile can have. Level property, range: docs/terrain.md, "Terrain types".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TerrainType {

@@ -2,7 +2,7 @@
 //! height queries and scans, the level curriculum, and a PNG for people.
 //!
 //! Layout and conventions: [`TerrainConfig`] (tiles, levels along +x, types along +y) and
-//! DESIGN.md sections 4 and 5 (MuJoCo's heightfield order and the paper's level ranges).
+//! docs/terrain.md, "The MuJoCo heightfield" and "Terrain types".
 
 mod check;
 mod config;

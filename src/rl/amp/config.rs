@@ -18,7 +18,7 @@ pub struct AmpConfig {
     /// AMP_for_hardware uses 0.5).
     pub lsgan_coef: f32,
     /// Gradient-penalty coefficient alpha: loss (alpha / 2) E_D ||grad_x D||^2 on expert
-    /// samples (DESIGN.md: alpha = 10).
+    /// samples (docs/learning.md, "AMP": alpha = 10).
     pub gradient_penalty_coef: f32,
     /// Adam L2 weight decay of the trunk (hidden layers).
     pub trunk_weight_decay: f32,

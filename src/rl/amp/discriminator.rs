@@ -1,7 +1,7 @@
 //! The AMP discriminator D(s_t, s_t+1): an MLP trunk (the paper's [1024, 512], ELU) and a
 //! linear head, trained with the LSGAN loss and an exact gradient penalty on expert samples.
 //!
-//! Objective per minibatch (the paper's eq. for L1 + L2, DESIGN.md section 7):
+//! Objective per minibatch (the paper's eq. for L1 + L2, docs/learning.md, "AMP"):
 //!
 //! ```text
 //! L = c_ls ( E_D[(D - 1)^2] + E_pi[(D + 1)^2] ) + (alpha / 2) E_D ||grad_x D||^2
