@@ -391,32 +391,90 @@ impl ActorCritic {
                     ..
                 },
             ) => {
-                let l = &actor.layout;
-                actor.terrain.forward(
-                    p,
-                    x.subrows(l.terrain.input.offset, l.terrain.input.len),
-                    terrain,
-                );
-                actor.privileged.forward(
-                    p,
-                    x.subrows(l.privileged.input.offset, l.privileged.input.len),
-                    privileged,
-                );
-                let (le, lp, np) = (l.terrain.latent, l.privileged.latent, l.proprio.len);
-                let w = le + lp + np;
-                let (te, pe) = (terrain.output(), privileged.output());
-                for j in 0..batch {
-                    let col = &mut low_in[j * w..(j + 1) * w];
-                    col[..le].copy_from_slice(&te[j * le..(j + 1) * le]);
-                    col[le..le + lp].copy_from_slice(&pe[j * lp..(j + 1) * lp]);
-                    let o = j * self.obs_dim + l.proprio.offset;
-                    col[le + lp..].copy_from_slice(&obs[o..o + np]);
-                }
-                actor.low_level.forward(p, cm(low_in, w, batch), low);
+                self.encoded_forward(actor, p, obs, batch, terrain, privileged, low, low_in);
                 critic.forward(p, cx, tc);
             }
             _ => unreachable!("actor-critic: tape built for another network"),
         }
+    }
+
+    /// The stage-2 actor on a tile: both encoders, their latents concatenated with the
+    /// proprioception, the low-level net.
+    #[allow(clippy::too_many_arguments)]
+    fn encoded_forward(
+        &self,
+        actor: &EncodedActor,
+        p: &[f32],
+        obs: &[f32],
+        batch: usize,
+        terrain: &mut MlpTape,
+        privileged: &mut MlpTape,
+        low: &mut MlpTape,
+        low_in: &mut [f32],
+    ) {
+        let x = cm(obs, self.obs_dim, batch);
+        let l = &actor.layout;
+        actor.terrain.forward(
+            p,
+            x.subrows(l.terrain.input.offset, l.terrain.input.len),
+            terrain,
+        );
+        actor.privileged.forward(
+            p,
+            x.subrows(l.privileged.input.offset, l.privileged.input.len),
+            privileged,
+        );
+        let (le, lp, np) = (l.terrain.latent, l.privileged.latent, l.proprio.len);
+        let w = le + lp + np;
+        let (te, pe) = (terrain.output(), privileged.output());
+        for j in 0..batch {
+            let col = &mut low_in[j * w..(j + 1) * w];
+            col[..le].copy_from_slice(&te[j * le..(j + 1) * le]);
+            col[le..le + lp].copy_from_slice(&pe[j * lp..(j + 1) * lp]);
+            let o = j * self.obs_dim + l.proprio.offset;
+            col[le + lp..].copy_from_slice(&obs[o..o + np]);
+        }
+        actor.low_level.forward(p, cm(low_in, w, batch), low);
+    }
+
+    /// The actor's mean action alone, without the critic (deployment, evaluation): `obs`
+    /// `[obs_dim x b]` with b at most the tape's tile; writes `mu` `[act x b]`. Equal bit for
+    /// bit to the `mu` of [`ActorCritic::forward`] for the networks training builds (separate
+    /// actor and critic); a shared-first-layer pair runs whole, since its first layer is one
+    /// stacked product.
+    pub fn actor_mean(&self, obs: &[f32], tape: &mut AcTape, mu: &mut [f32]) {
+        let batch = obs.len() / self.obs_dim;
+        assert!(
+            batch <= tape.tile && mu.len() == batch * self.act_dim,
+            "actor-critic: actor_mean shapes"
+        );
+        let p = self.params.values();
+        let x = cm(obs, self.obs_dim, batch);
+        let out = match (&self.nets, &mut tape.inner) {
+            (Nets::Shared(pair), TapeInner::Shared(t)) => {
+                pair.forward(p, x, t);
+                t.a.output()
+            }
+            (Nets::Mlp { actor, .. }, TapeInner::Mlp { actor: ta, .. }) => {
+                actor.forward(p, x, ta);
+                ta.output()
+            }
+            (
+                Nets::Encoded { actor, .. },
+                TapeInner::Encoded {
+                    terrain,
+                    privileged,
+                    low,
+                    low_in,
+                    ..
+                },
+            ) => {
+                self.encoded_forward(actor, p, obs, batch, terrain, privileged, low, low_in);
+                low.output()
+            }
+            _ => unreachable!("actor-critic: tape built for another network"),
+        };
+        mu.copy_from_slice(out);
     }
 
     /// Outputs of the last forward and their gradient buffers.
@@ -804,6 +862,52 @@ mod tests {
         let out = ac.outputs(&mut tape);
         for (a, b) in out.mu.iter().zip(&mu).chain(out.value.iter().zip(&v)) {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+    }
+
+    // The actor-only pass is the same arithmetic as the full forward, so at the same batch its
+    // mean actions must equal `evaluate`'s bit for bit, for the stage-1 MLPs and the stage-2 encoders.
+    #[test]
+    fn actor_mean_equals_the_full_forward_bit_for_bit() {
+        let stage2 = ActorCriticConfig {
+            actor_hidden: vec![8],
+            critic_hidden: vec![6],
+            encoders: Some(EncodersConfig {
+                terrain: super::super::config::EncoderConfig {
+                    input: super::super::config::ObsSlice { offset: 5, len: 6 },
+                    hidden: vec![5],
+                    latent: 3,
+                },
+                privileged: super::super::config::EncoderConfig {
+                    input: super::super::config::ObsSlice { offset: 2, len: 3 },
+                    hidden: vec![4],
+                    latent: 2,
+                },
+                proprio: super::super::config::ObsSlice { offset: 0, len: 2 },
+            }),
+            ..Default::default()
+        };
+        for cfg in [ActorCriticConfig::default(), stage2] {
+            let (od, cd, ad, envs) = (11, 7, 3, 5);
+            let ac = ActorCritic::new(&cfg, od, Some(cd), ad);
+            let mut rng = ChaCha8Rng::seed_from_u64(4);
+            let mut obs = vec![0f32; od * envs];
+            let mut critic_obs = vec![0f32; cd * envs];
+            uniform(&mut rng, &mut obs, 1.0);
+            uniform(&mut rng, &mut critic_obs, 1.0);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let mut ws = ActWorkspace::default();
+            let mut tape = ac.tape(envs);
+            // The same batch either way: a GEMM's rounding depends on its shape.
+            for (lo, b) in [(0, envs), (2, 1)] {
+                let o = &obs[lo * od..(lo + b) * od];
+                let c = &critic_obs[lo * cd..(lo + b) * cd];
+                let (mut mu, mut values) = (vec![0f32; ad * b], vec![0f32; b]);
+                ac.evaluate(o, Some(c), &mut ws, &mut mu, &mut values);
+                let mut alone = vec![0f32; ad * b];
+                ac.actor_mean(o, &mut tape, &mut alone);
+                assert_eq!(bits(&alone), bits(&mu), "batch {b}");
+            }
         }
     }
 }
