@@ -18,7 +18,6 @@ pub mod math;
 pub mod mj;
 pub mod nn;
 pub mod plot;
-pub mod policy;
 pub mod rl;
 pub mod robot;
 pub mod terrain;

@@ -8,8 +8,8 @@ use gaitforge::eval::{
     EXPERIENCE_SEQUENCE, GaitEvalConfig, PlayConfig, RecordConfig, eval_gait, evaluation_config,
     gait_diagram_png, play, record_experience, velocity_tracking_png,
 };
+use gaitforge::eval::{MarchPolicy, ZeroPolicy};
 use gaitforge::log::{ROLLOUT_METADATA_NAME, ROLLOUT_TOPICS, read_experience_for, read_mcap};
-use gaitforge::policy::{MarchPolicy, ZeroPolicy};
 use gaitforge::robot::robot_config_path;
 
 fn scratch(name: &str) -> PathBuf {
@@ -48,7 +48,7 @@ fn recorder_drives_the_paper_sequence_and_the_dataset_round_trips() {
         policy_name: "zero".into(),
         ..RecordConfig::default()
     };
-    let exp = record_experience(&mut env, &mut ZeroPolicy, &cfg);
+    let exp = record_experience(&mut env, &mut ZeroPolicy, &cfg).unwrap();
     assert_eq!(exp.frames.len(), 480, "9.6 s at 50 Hz");
     assert_eq!(exp.dim(), 42);
     assert_eq!(exp.meta.resets, 0, "standing still never falls");
@@ -153,7 +153,7 @@ fn play_writes_a_rollout_foxglove_can_open() {
 #[test]
 fn standing_still_is_no_gait_but_no_fall_either() {
     let mut env = eval_env("hexapod");
-    let report = eval_gait(&mut env, &mut ZeroPolicy, &quick_eval());
+    let report = eval_gait(&mut env, &mut ZeroPolicy, &quick_eval()).unwrap();
     assert_eq!(report.falls, 0);
     assert_eq!(report.duty_factor, vec![1.0; 6]);
     assert!(report.phase.iter().all(Option::is_none));
@@ -184,8 +184,8 @@ fn standing_still_is_no_gait_but_no_fall_either() {
 #[test]
 fn marching_hexapod_shows_a_tripod_and_the_figures_draw_it() {
     let mut env = eval_env("hexapod");
-    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05);
-    let report = eval_gait(&mut env, &mut policy, &quick_eval());
+    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05).unwrap();
+    let report = eval_gait(&mut env, &mut policy, &quick_eval()).unwrap();
     eprintln!("{}", serde_json::to_string(&report).unwrap());
     assert_eq!(report.falls, 0);
     let spread = report.group_phase_spread.expect("the legs step");
@@ -212,7 +212,7 @@ fn marching_hexapod_shows_a_tripod_and_the_figures_draw_it() {
 
 #[test]
 fn falls_are_counted_and_the_policy_is_reset() {
-    use gaitforge::policy::FnPolicy;
+    use gaitforge::eval::FnPolicy;
     use std::cell::Cell;
     // Thrashing every joint to its extremes at 3 Hz topples the hexapod.
     let resets = Cell::new(0u32);
@@ -230,7 +230,7 @@ fn falls_are_counted_and_the_policy_is_reset() {
         }
     });
     let mut env = eval_env("hexapod");
-    let report = eval_gait(&mut env, &mut thrash, &quick_eval());
+    let report = eval_gait(&mut env, &mut thrash, &quick_eval()).unwrap();
     eprintln!("falls {} resets {}", report.falls, resets.get());
     assert!(report.falls > 0, "{}", report.summary_line());
     assert_eq!(report.trace.falls.len() as u32, report.falls);
@@ -252,8 +252,8 @@ fn falls_are_counted_and_the_policy_is_reset() {
 #[test]
 fn marching_go1_trots() {
     let mut env = eval_env("go1");
-    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05);
-    let report = eval_gait(&mut env, &mut policy, &quick_eval());
+    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05).unwrap();
+    let report = eval_gait(&mut env, &mut policy, &quick_eval()).unwrap();
     let path = scratch("go1_gait.png");
     let groups = env.robot().gait_groups.clone();
     let title = format!("go1: open-loop march\n{}", report.summary_line());
@@ -278,7 +278,7 @@ fn marching_go1_trots() {
 fn a_new_command_reaches_the_observation_at_once_and_only_its_slots() {
     use gaitforge::env::ObsBlock;
     use gaitforge::eval::Driver;
-    use gaitforge::policy::FnPolicy;
+    use gaitforge::eval::FnPolicy;
     let mut env = eval_env("hexapod");
     let size = env.actor_layout.size;
     let before = env.buffers.actor_obs[..size].to_vec();
@@ -304,10 +304,52 @@ fn a_new_command_reaches_the_observation_at_once_and_only_its_slots() {
         log.borrow_mut().push(obs[span.range()].to_vec());
         act.fill(0.0);
     });
-    let mut d = Driver::new(&mut env, &mut policy);
+    let mut d = Driver::new(&mut env, &mut policy).unwrap();
     d.step(command);
     d.step([-0.3, 0.0, 0.0]);
     let seen = seen.borrow();
     assert_eq!(seen[0], expected.to_vec());
     assert_eq!(seen[1], vec![(-0.3 * o.lin_vel_scale) as f32, 0.0, 0.0]);
+}
+
+/// A policy that claims to have been trained on `layout`.
+struct TrainedOn {
+    layout: gaitforge::env::ObsLayout,
+}
+
+impl gaitforge::eval::Policy for TrainedOn {
+    fn act(&mut self, _obs: &[f32], actions: &mut [f32]) {
+        actions.fill(0.0);
+    }
+    fn observation_layout(&self) -> Option<&gaitforge::env::ObsLayout> {
+        Some(&self.layout)
+    }
+}
+
+#[test]
+fn a_policy_trained_on_another_scan_grid_is_refused() {
+    use gaitforge::env::ObsBlock;
+    use gaitforge::eval::Driver;
+    let observing_scan = EnvConfig {
+        actor_obs: vec![ObsBlock::Proprio, ObsBlock::HeightScan],
+        ..EnvConfig::default()
+    };
+    let cfg = evaluation_config(&observing_scan);
+    let robot = robot_config_path("hexapod");
+    // Trained on the default 17 x 11 grid of the robot's flat floor...
+    let trained = VecEnv::new(&robot, None, cfg.clone(), 1).unwrap();
+    let mut policy = TrainedOn {
+        layout: trained.actor_layout.clone(),
+    };
+    let mut same = VecEnv::new(&robot, None, cfg.clone(), 1).unwrap();
+    assert!(Driver::new(&mut same, &mut policy).is_ok());
+    // ...and asked to walk on a preset that scans 9 x 13 points.
+    let preset = scratch("flat_9x13.toml");
+    let flat = std::fs::read_to_string("terrains/flat.toml").unwrap();
+    let scan = "\n[scan]\nx_range = [-0.4, 0.4]\ny_range = [-0.6, 0.6]\nspacing = 0.1\n";
+    std::fs::write(&preset, flat + scan).unwrap();
+    let mut other = VecEnv::new(&robot, Some(&preset), cfg, 1).unwrap();
+    let err = Driver::new(&mut other, &mut policy).err().expect("refused");
+    let text = err.to_string();
+    assert!(text.contains("height_scan") && text.contains("187 slots against 117"), "{text}");
 }

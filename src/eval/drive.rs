@@ -1,8 +1,8 @@
 //! Driving env 0 of a [`VecEnv`] with a [`Policy`] under commands chosen step by step: the
 //! shared loop of recording, playing and evaluating.
 
+use super::{EvalError, Policy};
 use crate::env::{EnvConfig, VecEnv};
-use crate::policy::Policy;
 
 /// The env settings for recording, playing and evaluating, from the config a policy was
 /// trained with (same observations, rewards and robot): one env, no domain randomization, no
@@ -44,12 +44,19 @@ pub struct Driver<'a> {
 }
 
 impl<'a> Driver<'a> {
-    /// Starts driving: resets every env and the policy so runs are reproducible.
-    pub fn new(env: &'a mut VecEnv, policy: &'a mut dyn Policy) -> Driver<'a> {
+    /// Starts driving: resets every env and the policy so runs are reproducible. Refuses a
+    /// policy trained on another observation layout than the env's.
+    pub fn new(env: &'a mut VecEnv, policy: &'a mut dyn Policy) -> Result<Driver<'a>, EvalError> {
+        if let Some(reason) = policy
+            .observation_layout()
+            .and_then(|trained| trained.mismatch(&env.actor_layout))
+        {
+            return Err(EvalError::Layout { reason });
+        }
         env.reset_all();
         policy.reset();
         let n = env.num_envs() * env.num_actions();
-        Driver {
+        Ok(Driver {
             obs: vec![0.0; env.actor_layout.size],
             actions: vec![0.0; n],
             env,
@@ -57,7 +64,7 @@ impl<'a> Driver<'a> {
             falls: 0,
             resets: 0,
             steps: 0,
-        }
+        })
     }
 
     /// One policy step under `command` (vx, vy, yaw rate). The env sets the command before the

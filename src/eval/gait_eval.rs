@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::{EvalError, Policy};
 use crate::env::VecEnv;
-use crate::policy::Policy;
 
 use super::drive::Driver;
 use super::gait::{GaitMetrics, gait_metrics, tracking_rms};
@@ -160,7 +160,11 @@ fn mean3(v: &[[f64; 3]]) -> [f64; 3] {
 
 /// Runs `cfg.commands` on env 0 (build it with [`super::evaluation_config`]) and measures
 /// the gait and the tracking over each command's window after `discard_s`.
-pub fn eval_gait(env: &mut VecEnv, policy: &mut dyn Policy, cfg: &GaitEvalConfig) -> GaitReport {
+pub fn eval_gait(
+    env: &mut VecEnv,
+    policy: &mut dyn Policy,
+    cfg: &GaitEvalConfig,
+) -> Result<GaitReport, EvalError> {
     let dt = env.policy_dt();
     let robot = env.robot();
     let feet: Vec<String> = robot.config.feet.clone();
@@ -182,7 +186,7 @@ pub fn eval_gait(env: &mut VecEnv, policy: &mut dyn Policy, cfg: &GaitEvalConfig
         contact: vec![Vec::new(); feet.len()],
         ..GaitTrace::default()
     };
-    let mut driver = Driver::new(env, policy);
+    let mut driver = Driver::new(env, policy)?;
     let mut segments = Vec::new();
     let mut windows = Vec::new();
     let (mut all_cmd, mut all_meas) = (Vec::new(), Vec::new());
@@ -230,7 +234,7 @@ pub fn eval_gait(env: &mut VecEnv, policy: &mut dyn Policy, cfg: &GaitEvalConfig
     }
     let m = gait_metrics(&windows, &groups, cfg.debounce_steps);
     let (lin, yaw) = tracking_rms(&all_cmd, &all_meas);
-    GaitReport {
+    Ok(GaitReport {
         duty_factor: m.duty_factor,
         phase: m.phase,
         group_phase_spread: m.group_phase_spread,
@@ -248,5 +252,5 @@ pub fn eval_gait(env: &mut VecEnv, policy: &mut dyn Policy, cfg: &GaitEvalConfig
         measured_s: all_cmd.len() as f64 * dt,
         segments,
         trace,
-    }
+    })
 }

@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
+use super::{EvalError, Policy};
 use crate::env::VecEnv;
-use crate::log::{DatasetError, RolloutFrame, RolloutMeta, RolloutWriter};
-use crate::policy::Policy;
+use crate::log::{RolloutFrame, RolloutMeta, RolloutWriter};
 
 use super::drive::Driver;
 use super::measure::{default_contact_threshold, foot_contacts, measured_velocity};
@@ -83,7 +83,7 @@ pub fn play(
     policy: &mut dyn Policy,
     cfg: &PlayConfig,
     out: &Path,
-) -> Result<PlaySummary, DatasetError> {
+) -> Result<PlaySummary, EvalError> {
     let dt = env.policy_dt();
     let robot = env.robot();
     let threshold = if cfg.contact_threshold_n > 0.0 {
@@ -102,9 +102,9 @@ pub fn play(
         joints: robot.config.joints.clone(),
         feet: robot.config.feet.clone(),
     };
+    let mut driver = Driver::new(env, policy)?;
     let mut writer = RolloutWriter::create(out, meta)?;
     let steps = (cfg.seconds / dt).round() as usize;
-    let mut driver = Driver::new(env, policy);
     writer.write(&rollout_frame(driver.env, 0.0, 0, cfg.command, threshold))?;
     let mut start = driver.env.state(0).base_pos;
     let mut episode_step = 0u32;

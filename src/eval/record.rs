@@ -1,9 +1,9 @@
 //! Recording the experience dataset: a stage-1 policy driven through the paper's command
 //! sequence on flat ground, its AMP states kept.
 
+use super::{EvalError, Policy};
 use crate::env::VecEnv;
 use crate::log::{CommandSegment, Experience, ExperienceFrame, ExperienceMeta};
-use crate::policy::Policy;
 
 use super::drive::Driver;
 
@@ -57,7 +57,7 @@ pub fn record_experience(
     env: &mut VecEnv,
     policy: &mut dyn Policy,
     cfg: &RecordConfig,
-) -> Experience {
+) -> Result<Experience, EvalError> {
     let dt = env.policy_dt();
     let amp = env.amp_layout.size;
     let layout: Vec<String> = env
@@ -69,7 +69,7 @@ pub fn record_experience(
     let robot = env.robot().config.name.clone();
     let total: usize = cfg.sequence.iter().map(|s| s.steps).sum();
     let mut frames = Vec::with_capacity(total);
-    let mut driver = Driver::new(env, policy);
+    let mut driver = Driver::new(env, policy)?;
     if let Some(first) = cfg.sequence.first() {
         for _ in 0..cfg.warmup_steps {
             driver.step(first.velocity);
@@ -90,5 +90,5 @@ pub fn record_experience(
     }
     let mut meta = ExperienceMeta::new(&robot, layout, dt, cfg.sequence.clone(), &cfg.policy_name);
     meta.resets = driver.resets - resets_before;
-    Experience { meta, frames }
+    Ok(Experience { meta, frames })
 }

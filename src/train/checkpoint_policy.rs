@@ -6,7 +6,7 @@ use anyhow::Context;
 
 use super::{CHECKPOINT_FILE, TrainConfig, load_policy_checkpoint, read_training_metadata};
 use crate::env::ObsLayout;
-use crate::policy::Policy;
+use crate::eval::Policy;
 use crate::rl::{ActWorkspace, ActorCritic};
 use crate::robot::robot_config_path;
 use crate::verbs::PolicySource;

@@ -85,7 +85,7 @@ pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<Gait
     for c in &mut eval.commands {
         c.seconds = args.seconds;
     }
-    let report = eval_gait(&mut env, source.policy.as_mut(), &eval);
+    let report = eval_gait(&mut env, source.policy.as_mut(), &eval)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let title = format!(

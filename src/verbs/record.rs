@@ -55,7 +55,7 @@ pub fn execute(args: &RecordArgs, mut source: PolicySource) -> anyhow::Result<Re
         policy_name: source.name.clone(),
         ..RecordConfig::default()
     };
-    let exp = record_experience(&mut env, source.policy.as_mut(), &rec);
+    let exp = record_experience(&mut env, source.policy.as_mut(), &rec)?;
     if exp.meta.resets > 0 && !args.allow_falls {
         anyhow::bail!(
             "{} fell {} time(s) while recording; nothing written to {} (pass --allow-falls to \

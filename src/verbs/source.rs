@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use crate::env::EnvConfig;
-use crate::policy::{MarchPolicy, Policy, ZeroPolicy};
+use crate::eval::{MarchPolicy, Policy, ZeroPolicy};
 use crate::robot::{Robot, robot_config_path};
 
 /// A policy ready to drive, with what it was trained for.
@@ -37,7 +37,10 @@ pub fn builtin_policy(name: &str, robot: &str) -> anyhow::Result<Option<PolicySo
             let r = Robot::load(&robot_config)
                 .with_context(|| format!("built-in policy `{name}` for robot `{robot}`"))?;
             let dt = r.model.timestep() * env.decimation as f64;
-            Box::new(MarchPolicy::new(&r, dt, 0.05))
+            Box::new(
+                MarchPolicy::new(&r, dt, 0.05)
+                    .with_context(|| format!("posing robot `{robot}` for the march"))?,
+            )
         }
     };
     Ok(Some(PolicySource {

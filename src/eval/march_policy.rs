@@ -1,55 +1,9 @@
-//! What drives an env at evaluation time: a [`Policy`] maps one env's actor observation to
-//! its actions. Trained checkpoints implement it; [`ZeroPolicy`] and [`MarchPolicy`] are
-//! fixed controllers for tests and sanity checks.
+//! The built-in open-loop march: a fixed controller with a known contact pattern.
 
+use super::Policy;
 use crate::env::GaitClock;
-use crate::mj::Data;
+use crate::mj::{Data, MjError};
 use crate::robot::Robot;
-
-/// A controller for one env.
-///
-/// Shapes: `actor_obs` is one row of [`crate::env::EnvBuffers::actor_obs`]
-/// (`[actor_layout.size]`, the layout the policy was trained with); `actions` is
-/// `[num_actions]`, in the robot's joint order, unscaled (the env multiplies by the action
-/// scale and adds the nominal pose). Recurrent policies keep their state inside and clear it
-/// in [`Policy::reset`], which drivers call whenever the env starts a new episode.
-pub trait Policy {
-    fn act(&mut self, actor_obs: &[f32], actions: &mut [f32]);
-    fn reset(&mut self) {}
-}
-
-/// All-zero actions: the PD controllers hold the nominal pose, the robot stands still.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ZeroPolicy;
-
-impl Policy for ZeroPolicy {
-    fn act(&mut self, _actor_obs: &[f32], actions: &mut [f32]) {
-        actions.fill(0.0);
-    }
-}
-
-/// A closure as a policy: `f(step, actor_obs, actions)`, `step` counting from 0 since the last
-/// reset.
-pub struct FnPolicy<F: FnMut(u64, &[f32], &mut [f32])> {
-    f: F,
-    step: u64,
-}
-
-impl<F: FnMut(u64, &[f32], &mut [f32])> FnPolicy<F> {
-    pub fn new(f: F) -> FnPolicy<F> {
-        FnPolicy { f, step: 0 }
-    }
-}
-
-impl<F: FnMut(u64, &[f32], &mut [f32])> Policy for FnPolicy<F> {
-    fn act(&mut self, actor_obs: &[f32], actions: &mut [f32]) {
-        (self.f)(self.step, actor_obs, actions);
-        self.step += 1;
-    }
-    fn reset(&mut self) {
-        self.step = 0;
-    }
-}
 
 /// Open-loop marching in place on the robot's own gait schedule: each foot lifts by about
 /// `lift` metres during its swing (foot phase in [duty, 1), a half-sine bump), in stance it
@@ -66,8 +20,9 @@ pub struct MarchPolicy {
 }
 
 impl MarchPolicy {
-    /// `dt` is the policy step, s; `lift` the swing height, m.
-    pub fn new(robot: &Robot, dt: f64, lift: f64) -> MarchPolicy {
+    /// `dt` is the policy step, s; `lift` the swing height, m. Fails if MuJoCo cannot pose
+    /// the robot's model at its nominal standing pose.
+    pub fn new(robot: &Robot, dt: f64, lift: f64) -> Result<MarchPolicy, MjError> {
         let g = &robot.config.gait;
         let clock = GaitClock::new(
             g.frequency,
@@ -76,18 +31,18 @@ impl MarchPolicy {
             &g.offsets,
             robot.feet.len(),
         );
-        MarchPolicy {
+        Ok(MarchPolicy {
             clock,
             dt,
-            lift_dirs: lift_directions(robot),
+            lift_dirs: lift_directions(robot)?,
             lift,
-        }
+        })
     }
 }
 
 /// Per foot, d(action)/d(foot height) along the steepest-ascent direction of the foot's height
 /// over its leg's joints (those whose body is an ancestor of the foot's body).
-fn lift_directions(robot: &Robot) -> Vec<Vec<(usize, f64)>> {
+fn lift_directions(robot: &Robot) -> Result<Vec<Vec<(usize, f64)>>, MjError> {
     let model = &robot.model;
     let parent = model.body_parentid();
     let jnt_body = model.jnt_bodyid();
@@ -119,12 +74,10 @@ fn lift_directions(robot: &Robot) -> Vec<Vec<(usize, f64)>> {
             }
             let q0 = data.qpos()[slot.qpos_adr];
             data.qpos_mut()[slot.qpos_adr] = q0 + eps;
-            data.forward(model)
-                .expect("forward pass at the nominal standing pose");
+            data.forward(model)?;
             let dz = (height(&data, site) - z0) / eps;
             data.qpos_mut()[slot.qpos_adr] = q0;
-            data.forward(model)
-                .expect("forward pass at the nominal standing pose");
+            data.forward(model)?;
             grad.push((j, dz));
         }
         // Steepest ascent: dq = grad / |grad|^2 per metre; in actions, / action_scale.
@@ -136,7 +89,7 @@ fn lift_directions(robot: &Robot) -> Vec<Vec<(usize, f64)>> {
             Vec::new()
         });
     }
-    out
+    Ok(out)
 }
 
 impl Policy for MarchPolicy {
@@ -167,24 +120,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn zero_and_closure_policies() {
-        let mut z = ZeroPolicy;
-        let mut a = vec![1.0f32; 4];
-        z.act(&[0.0; 3], &mut a);
-        assert_eq!(a, vec![0.0; 4]);
-        let mut f = FnPolicy::new(|step, _obs: &[f32], act: &mut [f32]| act.fill(step as f32));
-        f.act(&[], &mut a);
-        f.act(&[], &mut a);
-        assert_eq!(a[0], 1.0);
-        f.reset();
-        f.act(&[], &mut a);
-        assert_eq!(a[0], 0.0);
-    }
-
-    #[test]
     fn march_lifts_each_hexapod_leg_with_its_own_joints() {
         let robot = Robot::load(crate::robot::robot_config_path("hexapod")).unwrap();
-        let p = MarchPolicy::new(&robot, 0.02, 0.04);
+        let p = MarchPolicy::new(&robot, 0.02, 0.04).unwrap();
         assert_eq!(p.lift_dirs.len(), 6);
         for (foot, dirs) in p.lift_dirs.iter().enumerate() {
             // Three joints per leg, consecutive in action order.

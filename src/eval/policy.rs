@@ -1,0 +1,93 @@
+//! The policy interface of evaluation, recording and playing: [`Policy`] maps one env's actor
+//! observation to its action. Checkpoints, the LSTM student and the built-in controllers
+//! implement it; [`ZeroPolicy`] and [`FnPolicy`] are fixed controllers for tests.
+
+use crate::env::ObsLayout;
+
+/// A controller for one env: observation in, action out.
+///
+/// Shapes: `actor_obs` is one row of [`crate::env::EnvBuffers::actor_obs`]
+/// (`[actor_layout.size]`, the layout the policy was trained with); `actions` is
+/// `[num_actions]`, in the robot's joint order, unscaled (the env multiplies by the action
+/// scale and adds the nominal pose). A recurrent policy keeps its memory inside, shows it
+/// through [`Policy::recurrent_state`], and clears it in [`Policy::reset`], which drivers call
+/// whenever the env starts a new episode.
+pub trait Policy {
+    /// One step: reads the observation, writes the action, advances any memory.
+    fn act(&mut self, actor_obs: &[f32], actions: &mut [f32]);
+
+    /// Forgets the memory of the episode that ended (no-op for a feed-forward policy).
+    fn reset(&mut self) {}
+
+    /// The observation layout the policy was trained on, when it was trained (checkpoints);
+    /// drivers refuse an env that observes anything else. `None` for fixed controllers.
+    fn observation_layout(&self) -> Option<&ObsLayout> {
+        None
+    }
+
+    /// The memory carried between steps, for a recurrent policy (the LSTM student).
+    fn recurrent_state(&self) -> Option<RecurrentState<'_>> {
+        None
+    }
+}
+
+/// A recurrent policy's memory between steps: an LSTM's hidden and cell states, each
+/// `[layers * hidden]`, layer-major.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecurrentState<'a> {
+    pub h: &'a [f32],
+    pub c: &'a [f32],
+}
+
+/// All-zero actions: the PD controllers hold the nominal pose, the robot stands still.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ZeroPolicy;
+
+impl Policy for ZeroPolicy {
+    fn act(&mut self, _actor_obs: &[f32], actions: &mut [f32]) {
+        actions.fill(0.0);
+    }
+}
+
+/// A closure as a policy: `f(step, actor_obs, actions)`, `step` counting from 0 since the last
+/// reset.
+pub struct FnPolicy<F: FnMut(u64, &[f32], &mut [f32])> {
+    f: F,
+    step: u64,
+}
+
+impl<F: FnMut(u64, &[f32], &mut [f32])> FnPolicy<F> {
+    pub fn new(f: F) -> FnPolicy<F> {
+        FnPolicy { f, step: 0 }
+    }
+}
+
+impl<F: FnMut(u64, &[f32], &mut [f32])> Policy for FnPolicy<F> {
+    fn act(&mut self, actor_obs: &[f32], actions: &mut [f32]) {
+        (self.f)(self.step, actor_obs, actions);
+        self.step += 1;
+    }
+    fn reset(&mut self) {
+        self.step = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_and_closure_policies() {
+        let mut z = ZeroPolicy;
+        let mut a = vec![1.0f32; 4];
+        z.act(&[0.0; 3], &mut a);
+        assert_eq!(a, vec![0.0; 4]);
+        let mut f = FnPolicy::new(|step, _obs: &[f32], act: &mut [f32]| act.fill(step as f32));
+        f.act(&[], &mut a);
+        f.act(&[], &mut a);
+        assert_eq!(a[0], 1.0);
+        f.reset();
+        f.act(&[], &mut a);
+        assert_eq!(a[0], 0.0);
+    }
+}
