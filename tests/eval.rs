@@ -351,5 +351,8 @@ fn a_policy_trained_on_another_scan_grid_is_refused() {
     let mut other = VecEnv::new(&robot, Some(&preset), cfg, 1).unwrap();
     let err = Driver::new(&mut other, &mut policy).err().expect("refused");
     let text = err.to_string();
-    assert!(text.contains("height_scan") && text.contains("187 slots against 117"), "{text}");
+    assert!(
+        text.contains("height_scan") && text.contains("187 slots against 117"),
+        "{text}"
+    );
 }

@@ -47,29 +47,13 @@ impl Policy for StudentActor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::ObsSlice;
-    use crate::rl::student::StudentConfig;
-
-    fn small_student() -> StudentPolicy {
-        let cfg = StudentConfig {
-            memory_input: ObsSlice { offset: 0, len: 4 },
-            proprio: ObsSlice { offset: 0, len: 5 },
-            memory_hidden: 6,
-            memory_layers: 2,
-            latent_hidden: vec![5],
-            latent_dim: 3,
-            low_level_hidden: vec![7],
-            seed: 2,
-            ..StudentConfig::default()
-        };
-        StudentPolicy::new(&cfg, 5, 2)
-    }
+    use crate::rl::student::policy::tiny_student_config;
 
     #[test]
     fn memory_changes_the_action_and_reset_forgets_it() {
-        let mut p = StudentActor::new(small_student(), None);
-        let obs = [0.3f32, -0.2, 0.5, 0.1, 0.7];
-        let state_len = 2 * 6;
+        let mut p = StudentActor::new(StudentPolicy::new(&tiny_student_config(), 4, 2), None);
+        let obs = [0.3f32, -0.2, 0.5, 0.7];
+        let state_len = 2 * 4;
         let state = p.recurrent_state().unwrap();
         assert_eq!((state.h.len(), state.c.len()), (state_len, state_len));
         assert!(state.h.iter().chain(state.c).all(|v| *v == 0.0));

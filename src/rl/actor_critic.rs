@@ -710,12 +710,10 @@ mod tests {
     use crate::nn::gradcheck::{assert_grads_match, reference_mlp};
     use crate::nn::init::uniform;
 
-    // Gradient check of the stage-2 actor-critic (encoders, concatenation, low-level net, critic)
-    // for L = sum u * mu + sum w * V against central differences of the same graph built from
-    // `reference_mlp` (plain f64).
-    #[test]
-    fn encoded_actor_critic_gradients_match_finite_differences() {
-        let enc = EncodersConfig {
+    /// Stage-2 encoders over an 11-feature observation: terrain 5..11, privileged 2..5,
+    /// proprioception 0..2.
+    fn small_encoders() -> EncodersConfig {
+        EncodersConfig {
             terrain: super::super::config::EncoderConfig {
                 input: super::super::config::ObsSlice { offset: 5, len: 6 },
                 hidden: vec![5],
@@ -727,7 +725,15 @@ mod tests {
                 latent: 2,
             },
             proprio: super::super::config::ObsSlice { offset: 0, len: 2 },
-        };
+        }
+    }
+
+    // Gradient check of the stage-2 actor-critic (encoders, concatenation, low-level net, critic)
+    // for L = sum u * mu + sum w * V against central differences of the same graph built from
+    // `reference_mlp` (plain f64).
+    #[test]
+    fn encoded_actor_critic_gradients_match_finite_differences() {
+        let enc = small_encoders();
         let cfg = ActorCriticConfig {
             actor_hidden: vec![6],
             critic_hidden: vec![5],
@@ -872,19 +878,7 @@ mod tests {
         let stage2 = ActorCriticConfig {
             actor_hidden: vec![8],
             critic_hidden: vec![6],
-            encoders: Some(EncodersConfig {
-                terrain: super::super::config::EncoderConfig {
-                    input: super::super::config::ObsSlice { offset: 5, len: 6 },
-                    hidden: vec![5],
-                    latent: 3,
-                },
-                privileged: super::super::config::EncoderConfig {
-                    input: super::super::config::ObsSlice { offset: 2, len: 3 },
-                    hidden: vec![4],
-                    latent: 2,
-                },
-                proprio: super::super::config::ObsSlice { offset: 0, len: 2 },
-            }),
+            encoders: Some(small_encoders()),
             ..Default::default()
         };
         for cfg in [ActorCriticConfig::default(), stage2] {

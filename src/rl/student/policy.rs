@@ -248,3 +248,19 @@ impl StudentPolicy {
         );
     }
 }
+/// A student small enough for gradient checks: 4 observation features (the LSTM reads the
+/// first 3), LSTM 2 x 4, g_m [5] -> 3, low-level [6].
+#[cfg(test)]
+pub(crate) fn tiny_student_config() -> StudentConfig {
+    StudentConfig {
+        memory_input: crate::rl::ObsSlice { offset: 0, len: 3 },
+        proprio: crate::rl::ObsSlice { offset: 0, len: 4 },
+        memory_hidden: 4,
+        memory_layers: 2,
+        latent_hidden: vec![5],
+        latent_dim: 3,
+        low_level_hidden: vec![6],
+        seed: 4,
+        ..StudentConfig::default()
+    }
+}

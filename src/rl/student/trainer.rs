@@ -286,23 +286,15 @@ mod tests {
     use super::*;
     use crate::nn::gradcheck::{assert_grads_match, reference_lstm, reference_mlp};
     use crate::nn::init::uniform;
-    use crate::rl::config::ObsSlice;
+    use crate::rl::student::policy::tiny_student_config;
     use rand::SeedableRng;
 
     fn small_cfg() -> StudentConfig {
         StudentConfig {
-            memory_input: ObsSlice { offset: 0, len: 3 },
-            proprio: ObsSlice { offset: 0, len: 4 },
-            memory_hidden: 4,
-            memory_layers: 2,
-            latent_hidden: vec![5],
-            latent_dim: 3,
-            low_level_hidden: vec![6],
             grad_shards: 2,
             tile_sequences: 2,
             reconstruction_coef: 0.7,
-            seed: 4,
-            ..Default::default()
+            ..tiny_student_config()
         }
     }
 
