@@ -21,6 +21,6 @@ pub mod plot;
 pub mod policy;
 pub mod rl;
 pub mod robot;
+pub mod shipped_files;
 pub mod terrain;
 pub mod train;
-pub mod verbs;

@@ -374,14 +374,16 @@ fn height_query_matches_mujoco_ray_casts() {
     let g = grid("curriculum.toml", &[], 0);
     let (model, handle) =
         terrain_model(&box_scene(), &g, Path::new("box_on_plane+terrain")).unwrap();
-    let check = ray_check(&model, handle, &g, 5000, 1);
+    let check = ray_check(&model, handle, &g, 5000, 1).unwrap();
     println!("{check:?}");
     assert!(check.max_diff_hfield < 1e-3, "{check:?}");
     assert!(check.max_diff_ray < 1e-3, "{check:?}");
     assert!(check.skipped < 50, "{check:?}");
     // Risers as MuJoCo sees them: one cell wide.
     let column = columns_of(&g, TerrainType::StairsUp)[0];
-    let r = riser_profile(&model, handle, &g, g.levels() - 1, column, 1e-4).unwrap();
+    let r = riser_profile(&model, handle, &g, g.levels() - 1, column, 1e-4)
+        .unwrap()
+        .unwrap();
     println!("{r:?}");
     assert!((r.measured_step - 0.20).abs() < 1e-3);
     assert!((r.run - g.scale()).abs() < 1e-3, "{r:?}");

@@ -2,8 +2,9 @@
 //! wires them to checkpoints): arguments parse, files appear and open.
 
 use clap::Parser;
+use gaitforge::cli::eval::{self, gait};
+use gaitforge::cli::{builtin_policy, play, record};
 use gaitforge::log::{ROLLOUT_TOPICS, read_experience, read_mcap};
-use gaitforge::verbs::{builtin_policy, eval_gait, play, record};
 
 fn scratch(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitforge-verbs-{}", std::process::id()));
@@ -22,7 +23,7 @@ enum Verb {
     Record(record::RecordArgs),
     Play(play::PlayArgs),
     #[command(subcommand)]
-    Eval(eval_gait::EvalCommand),
+    Eval(eval::EvalCommand),
 }
 
 fn parse(args: &[&str]) -> Verb {
@@ -38,7 +39,9 @@ fn record_writes_a_dataset_that_loads() {
     else {
         unreachable!()
     };
-    let source = builtin_policy(&args.policy, &args.robot).unwrap().unwrap();
+    let source = builtin_policy(&args.source.policy, &args.source.robot)
+        .unwrap()
+        .unwrap();
     let o = record::execute(&args, source).unwrap();
     assert_eq!((o.frames, o.amp_dim, o.resets), (480, 42, 0));
     assert!((o.seconds - 9.6).abs() < 1e-9);
@@ -70,7 +73,9 @@ fn play_takes_a_negative_command_and_a_terrain() {
         unreachable!()
     };
     assert_eq!(args.command, [-0.3, 0.0, 0.2]);
-    let source = builtin_policy(&args.policy, &args.robot).unwrap().unwrap();
+    let source = builtin_policy(&args.source.policy, &args.source.robot)
+        .unwrap()
+        .unwrap();
     let o = play::execute(&args, source).unwrap();
     assert_eq!(o.steps, 25);
     assert_eq!(o.robot, "go1");
@@ -98,9 +103,11 @@ fn eval_gait_writes_figures_and_json() {
     ]) else {
         unreachable!()
     };
-    let source = builtin_policy(cmd.policy(), cmd.robot()).unwrap().unwrap();
-    let eval_gait::EvalCommand::Gait(args) = cmd;
-    let o = eval_gait::execute(&args, source).unwrap();
+    let eval::EvalCommand::Gait(args) = cmd;
+    let source = builtin_policy(&args.source.policy, &args.source.robot)
+        .unwrap()
+        .unwrap();
+    let o = gait::execute(&args, source).unwrap();
     for png in [&o.gait_png, &o.velocity_png] {
         let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png).unwrap()));
         let info = decoder.read_info().unwrap();

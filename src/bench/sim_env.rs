@@ -5,7 +5,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 
-use super::RawStepper;
+use super::sim_raw::RawStepper;
+use super::stats::median;
 use crate::env::{EnvConfig, VecEnv};
 use crate::mj::{self, Model};
 use crate::robot::Robot;
@@ -130,9 +131,7 @@ pub fn env_sim_bench(
     let env_steps_per_s = (env_steps * env.num_envs()) as f64 / env_time;
     let env_physics_per_s = env_steps_per_s * decimation as f64;
     let raw_per_s = raw_steps as f64 / raw_time;
-    let mut sorted = round_ratios.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median_ratio = sorted[sorted.len() / 2];
+    let median_ratio = median(round_ratios.clone());
     let raw_off_per_s = opts.compare_prefilter.then(|| off_steps as f64 / off_time);
     let env_one_per_s = one_thread.then(|| (single_env.0 * env.num_envs()) as f64 / single_env.1);
     let raw_one_per_s = one_thread.then(|| single_raw.0 as f64 / single_raw.1);

@@ -1,17 +1,59 @@
+//! `gaitforge bench ...`: the arguments of each benchmark in `crate::bench`, which measures;
+//! each prints its JSON record as the last line. What they measure: `docs/bench.md`.
+
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
 
-use crate::bench::{EnvSimOptions, RawSimOptions, env_sim_bench, raw_sim_bench};
-use crate::robot::{Robot, robot_config_path};
+use super::args::ThreadsArg;
+use crate::bench::{
+    EnvSimOptions, RawSimOptions, TerrainScaleOptions, env_sim_bench, learner_bench, raw_sim_bench,
+    terrain_scale_bench,
+};
+use crate::robot::{Robot, find_robot_config};
+use crate::shipped_files::shipped_path;
 
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
     /// Physics stepping speed.
     Sim(SimArgs),
     /// One learner update (PPO, AMP or student) against faer's GEMM peak.
-    Learner(super::bench_learner::Args),
+    Learner(LearnerArgs),
+    /// MuJoCo's step cost for a box on a heightfield at several cell sizes.
+    TerrainScale(TerrainScaleArgs),
+}
+
+/// Arguments of `bench learner`.
+#[derive(Debug, Clone, Args)]
+pub struct LearnerArgs {
+    /// stage1 | stage2 | amp | student.
+    #[arg(long, default_value = "stage1")]
+    pub preset: String,
+    #[command(flatten)]
+    pub threads: ThreadsArg,
+}
+
+/// Arguments of `bench terrain-scale`.
+#[derive(Debug, Clone, Args)]
+pub struct TerrainScaleArgs {
+    /// Terrain preset (TOML) with a stairs-down column.
+    #[arg(
+        long,
+        value_name = "PRESET.toml",
+        default_value = "terrains/curriculum.toml"
+    )]
+    pub preset: PathBuf,
+    /// Horizontal scales (heightfield cell sizes) to compare, m.
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.05,0.025")]
+    pub scales: Vec<f64>,
+    /// Timed physics steps per scale and place.
+    #[arg(long, default_value_t = 20000)]
+    pub steps: usize,
+    /// Override a preset key, e.g. `--set levels=2` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
 }
 
 #[derive(Debug, Args)]
@@ -25,9 +67,8 @@ pub struct SimArgs {
     /// Number of simulated instances.
     #[arg(long, default_value_t = 512)]
     pub envs: usize,
-    /// Worker threads.
-    #[arg(long, default_value_t = 1)]
-    pub threads: usize,
+    #[command(flatten)]
+    pub threads: ThreadsArg,
     /// Physics substeps per batch (the env's decimation).
     #[arg(long, default_value_t = 4)]
     pub substeps: usize,
@@ -40,7 +81,7 @@ pub struct SimArgs {
     pub rounds: usize,
     /// Terrain preset (the env bench; default: the robot's flat floor).
     #[arg(long, value_name = "PRESET.toml")]
-    pub terrain: Option<std::path::PathBuf>,
+    pub terrain: Option<PathBuf>,
     /// Random actions in [-1, 1] instead of zeros (the env bench).
     #[arg(long)]
     pub random_actions: bool,
@@ -68,12 +109,26 @@ pub struct SimArgs {
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         BenchCommand::Learner(args) => {
-            super::bench_learner::run(args)?;
+            println!("{}", learner_bench(&args.preset, args.threads.threads)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        BenchCommand::TerrainScale(args) => {
+            let preset = shipped_path(&args.preset)?;
+            let opts = TerrainScaleOptions {
+                scales: args.scales,
+                steps: args.steps,
+                overrides: args.overrides,
+            };
+            let report = terrain_scale_bench(&preset, &opts)
+                .with_context(|| format!("benchmarking {}", preset.display()))?;
+            println!("{report}");
             Ok(ExitCode::SUCCESS)
         }
         BenchCommand::Sim(args) => {
             crate::mj::set_hfield_prefilter(!args.no_prefilter);
-            let path = robot_config_path(&args.robot);
+            let path = find_robot_config(&args.robot)
+                .with_context(|| format!("loading robot {}", args.robot))?;
+            let threads = args.threads.threads;
             let report = if args.raw {
                 anyhow::ensure!(
                     args.terrain.is_none(),
@@ -83,7 +138,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     Robot::load(&path).with_context(|| format!("loading robot {}", args.robot))?;
                 let opts = RawSimOptions {
                     envs: args.envs,
-                    threads: args.threads,
+                    threads,
                     substeps: args.substeps,
                     seconds: args.seconds,
                     profile: args.profile,
@@ -96,7 +151,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
             } else {
                 let opts = EnvSimOptions {
                     envs: args.envs,
-                    threads: args.threads,
+                    threads,
                     seconds: args.seconds,
                     rounds: args.rounds,
                     random_actions: args.random_actions,
@@ -109,7 +164,8 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     "stepping {} envs of {} and raw MuJoCo, {:.1} s each in alternating slices, with {} thread(s)...",
                     opts.envs, args.robot, opts.seconds, opts.threads
                 );
-                env_sim_bench(&path, args.terrain.as_deref(), &opts)
+                let terrain = args.terrain.as_deref().map(shipped_path).transpose()?;
+                env_sim_bench(&path, terrain.as_deref(), &opts)
                     .with_context(|| format!("benchmarking {}", args.robot))?
             };
             println!("{report}");

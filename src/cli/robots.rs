@@ -1,3 +1,5 @@
+//! `gaitforge robots`: list the built-in robots and validate their configs, or check one.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -22,7 +24,7 @@ pub struct RobotsArgs {
 pub fn run(args: RobotsArgs) -> anyhow::Result<ExitCode> {
     let paths = match &args.check {
         Some(path) => vec![path.clone()],
-        None => builtin_robot_configs(),
+        None => builtin_robot_configs()?,
     };
     anyhow::ensure!(
         !paths.is_empty(),

@@ -1,9 +1,13 @@
+//! `gaitforge terrain`: generate a terrain preset, summarize it, draw it, check it in MuJoCo.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use anyhow::Context;
 use clap::Args;
 
+use crate::shipped_files::shipped_path;
 use crate::terrain::{
     FLOOR_ONLY_MJCF, HeightGrid, PngOptions, TerrainConfig, TerrainType, ray_check, render_png,
     riser_profile, terrain_model,
@@ -40,8 +44,9 @@ pub struct TerrainArgs {
 }
 
 pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
-    let config = TerrainConfig::from_path_with(&args.preset, &args.overrides)?;
-    let spec = config.spec(&args.preset)?;
+    let preset = shipped_path(&args.preset)?;
+    let config = TerrainConfig::from_path_with(&preset, &args.overrides)?;
+    let spec = config.spec(&preset)?;
     let seed = args.seed.unwrap_or(config.seed);
     let t = Instant::now();
     let grid = HeightGrid::from_spec(spec, seed);
@@ -49,7 +54,7 @@ pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
     let (lo, hi) = grid.range();
     println!(
         "preset {}  seed {seed}: {} levels x {} columns of {} m tiles, cell {} m, border {} m",
-        args.preset.display(),
+        preset.display(),
         grid.levels(),
         grid.columns(),
         grid.spec().tile_size(),
@@ -91,10 +96,7 @@ pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.png {
         let title = format!(
             "gaitforge terrain: {}  seed {seed}",
-            args.preset
-                .file_name()
-                .unwrap_or_default()
-                .to_string_lossy()
+            preset.file_name().unwrap_or_default().to_string_lossy()
         );
         let (w, h) = render_png(
             &grid,
@@ -109,13 +111,12 @@ pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
     let mut ok = true;
     if let Some(rays) = args.check_mujoco {
         let t = Instant::now();
-        let (model, handle) = terrain_model(
-            FLOOR_ONLY_MJCF,
-            &grid,
-            std::path::Path::new("<floor-only scene>"),
-        )?;
+        let in_mujoco = || format!("{}: checking the terrain in MuJoCo", preset.display());
+        let (model, handle) =
+            terrain_model(FLOOR_ONLY_MJCF, &grid, &preset).with_context(in_mujoco)?;
         let load_s = t.elapsed().as_secs_f64();
-        let check = ray_check(&model, handle, &grid, rays, seed ^ 0x5eed);
+        let check =
+            ray_check(&model, handle, &grid, rays, seed ^ 0x5eed).with_context(in_mujoco)?;
         println!(
             "mujoco: compiled in {load_s:.2} s; {rays} random vertical rays: max |h - hit| = {:.3e} m (mj_rayHfield), {:.3e} m (mj_ray, {} skipped)",
             check.max_diff_hfield, check.max_diff_ray, check.skipped
@@ -129,7 +130,9 @@ pub fn run(args: TerrainArgs) -> anyhow::Result<ExitCode> {
                 continue;
             }
             for level in [0, grid.levels() - 1] {
-                if let Some(r) = riser_profile(&model, handle, &grid, level, column, 1e-4) {
+                if let Some(r) = riser_profile(&model, handle, &grid, level, column, 1e-4)
+                    .with_context(in_mujoco)?
+                {
                     println!(
                         "mujoco: {} level {level} riser {:.3} m: measured {:.4} m over a run of {:.4} m -> {:.1} deg (steepest between rays {:.1} deg; a cell is {} m)",
                         kind.name(),

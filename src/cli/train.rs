@@ -1,3 +1,5 @@
+//! `gaitforge train`: a training run from a config, or the continuation of one.
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -6,6 +8,7 @@ use anyhow::Context;
 use clap::Args;
 
 use crate::config::load_toml_with_overrides;
+use crate::shipped_files::shipped_path;
 use crate::train::{CONFIG_FILE, RunOptions, TrainConfig, train};
 
 /// The config `gaitforge train` uses without `--config`.
@@ -37,10 +40,11 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     let (config_path, out_dir, resume) = match &args.resume {
         Some(dir) => (dir.join(CONFIG_FILE), dir.clone(), true),
         None => {
-            let path = args
-                .config
-                .clone()
-                .unwrap_or_else(|| shipped(DEFAULT_TRAIN_CONFIG));
+            let path = shipped_path(
+                args.config
+                    .as_deref()
+                    .unwrap_or(Path::new(DEFAULT_TRAIN_CONFIG)),
+            )?;
             let out = args.out.clone().unwrap_or_else(|| fresh_run_dir(&path));
             (path, out, false)
         }
@@ -85,17 +89,6 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
-}
-
-/// A path relative to the current folder, else to the source tree (so a clone works from
-/// anywhere).
-fn shipped(relative: &str) -> PathBuf {
-    let local = PathBuf::from(relative);
-    if local.exists() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
-    }
 }
 
 fn fresh_run_dir(config: &Path) -> PathBuf {

@@ -3,7 +3,6 @@
 
 pub mod actor_critic;
 pub mod amp;
-pub mod bench;
 pub mod config;
 pub mod gae;
 pub mod ppo;

@@ -1,34 +1,29 @@
 use std::path::{Path, PathBuf};
 
+use crate::shipped_files::{ShippedFileError, shipped_path};
+
 /// Folder of the robot configs shipped with gaitforge, relative to the repository root.
 pub const ROBOT_CONFIG_DIR: &str = "configs/robots";
 
-/// Resolves a robot argument: a path to a TOML as is, else a built-in name such as `go1`
-/// looked up in `configs/robots/` under the current folder, then under the source tree.
-pub fn robot_config_path(name_or_path: &str) -> PathBuf {
+/// The robot config a robot argument names: a path to a TOML, else a built-in name such as
+/// `go1` for `configs/robots/go1.toml`; either is looked up as [`shipped_path`] does.
+pub fn find_robot_config(name_or_path: &str) -> Result<PathBuf, ShippedFileError> {
     let as_path = Path::new(name_or_path);
     if name_or_path.ends_with(".toml") || as_path.is_file() {
-        return as_path.to_path_buf();
+        return shipped_path(as_path);
     }
-    let file = format!("{name_or_path}.toml");
-    let local = Path::new(ROBOT_CONFIG_DIR).join(&file);
-    if local.is_file() {
-        return local;
-    }
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(ROBOT_CONFIG_DIR)
-        .join(&file);
-    if shipped.is_file() { shipped } else { local }
+    shipped_path(Path::new(ROBOT_CONFIG_DIR).join(format!("{name_or_path}.toml")))
+}
+
+/// [`find_robot_config`], or the path asked for when it is found nowhere (loading it then
+/// reports the missing file).
+pub fn robot_config_path(name_or_path: &str) -> PathBuf {
+    find_robot_config(name_or_path).unwrap_or_else(|e| e.path)
 }
 
 /// The built-in robot configs, sorted by file name.
-pub fn builtin_robot_configs() -> Vec<PathBuf> {
-    let local = Path::new(ROBOT_CONFIG_DIR);
-    let dir = if local.is_dir() {
-        local.to_path_buf()
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(ROBOT_CONFIG_DIR)
-    };
+pub fn builtin_robot_configs() -> Result<Vec<PathBuf>, ShippedFileError> {
+    let dir = shipped_path(ROBOT_CONFIG_DIR)?;
     let mut found: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map(|entries| {
             entries
@@ -38,5 +33,5 @@ pub fn builtin_robot_configs() -> Vec<PathBuf> {
         })
         .unwrap_or_default();
     found.sort();
-    found
+    Ok(found)
 }

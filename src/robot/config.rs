@@ -12,8 +12,8 @@ use super::RobotError;
 pub struct RobotConfig {
     /// Short name, used in logs and checkpoints.
     pub name: String,
-    /// MJCF path. Relative paths resolve against the TOML's folder, then the current folder,
-    /// then the gaitforge source tree.
+    /// MJCF path. Relative paths resolve against the TOML's folder, then as
+    /// `crate::shipped_files` looks up shipped files.
     pub mjcf: PathBuf,
     /// The floating base body (the one with the free joint).
     #[serde(default = "default_base_body")]
@@ -90,14 +90,9 @@ impl RobotConfig {
             .parent()
             .unwrap_or(Path::new("."))
             .join(&self.mjcf);
-        let candidates = [
-            beside.clone(),
-            self.mjcf.clone(),
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(&self.mjcf),
-        ];
-        candidates
-            .into_iter()
-            .find(|p| p.is_file())
-            .unwrap_or(beside)
+        if beside.is_file() {
+            return beside;
+        }
+        crate::shipped_files::shipped_path(&self.mjcf).unwrap_or(beside)
     }
 }

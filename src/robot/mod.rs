@@ -5,7 +5,7 @@ mod config;
 mod error;
 mod resolve;
 
-pub use catalog::{ROBOT_CONFIG_DIR, builtin_robot_configs, robot_config_path};
+pub use catalog::{ROBOT_CONFIG_DIR, builtin_robot_configs, find_robot_config, robot_config_path};
 pub use config::{GaitConfig, RobotConfig};
 pub use error::RobotError;
 pub use resolve::{JointSlot, Robot};

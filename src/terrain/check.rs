@@ -4,7 +4,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{HeightGrid, TerrainHandle, TerrainType};
+use super::{HeightGrid, TerrainError, TerrainHandle, TerrainType};
 use crate::mj::{Data, Model};
 
 /// A scene with nothing but a floor plane: enough to check the terrain alone.
@@ -36,10 +36,9 @@ pub fn ray_check(
     grid: &HeightGrid,
     rays: usize,
     seed: u64,
-) -> RayCheck {
+) -> Result<RayCheck, TerrainError> {
     let mut data = Data::new(model);
-    data.forward(model)
-        .expect("forward pass of a fresh data block");
+    data.forward(model)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (o, f) = (grid.origin(), grid.far_corner());
     let z0 = grid.range().1 as f64 + 1.0;
@@ -66,7 +65,7 @@ pub fn ray_check(
             _ => out.skipped += 1,
         }
     }
-    out
+    Ok(out)
 }
 
 /// A stair riser as MuJoCo's triangulated surface renders it (from [`riser_profile`]).
@@ -88,6 +87,7 @@ pub struct Riser {
 
 /// Measures the first riser of the tile (level, column) (a stairs type) by vertical
 /// `mj_rayHfield` casts every `resolution` m across the edge, along the tile's centre line.
+/// `None` for another type, or where a ray misses the heightfield.
 pub fn riser_profile(
     model: &Model,
     handle: TerrainHandle,
@@ -95,7 +95,7 @@ pub fn riser_profile(
     level: usize,
     column: usize,
     resolution: f64,
-) -> Option<Riser> {
+) -> Result<Option<Riser>, TerrainError> {
     let tile = *grid.tile(level, column);
     let h = grid.scale();
     let w = grid.spec().step_cells as f64 * h;
@@ -104,18 +104,19 @@ pub fn riser_profile(
         TerrainType::StairsUp | TerrainType::StairsDown | TerrainType::StairsStraight => {
             (tile.corner[0] + w, tile.origin[1] + 0.37 * h)
         }
-        _ => return None,
+        _ => return Ok(None),
     };
     let mut data = Data::new(model);
-    data.forward(model)
-        .expect("forward pass of a fresh data block");
+    data.forward(model)?;
     let z0 = grid.range().1 as f64 + 1.0;
     let (x_start, x_end) = (x_edge - 2.0 * h, x_edge + h);
     let count = ((x_end - x_start) / resolution).round() as usize;
     let mut prof = Vec::with_capacity(count + 1);
     for i in 0..=count {
         let x = x_start + i as f64 * resolution;
-        let d = data.ray_hfield(model, handle.geom, [x, y, z0], [0.0, 0.0, -1.0])?;
+        let Some(d) = data.ray_hfield(model, handle.geom, [x, y, z0], [0.0, 0.0, -1.0]) else {
+            return Ok(None);
+        };
         prof.push((x, z0 - d));
     }
     let (z_lo, z_hi) = (prof[0].1, prof[prof.len() - 1].1);
@@ -128,7 +129,10 @@ pub fn riser_profile(
                 .then(|| x0 + (target - a) / (b - a) * (x1 - x0))
         })
     };
-    let run = (cross(0.9)? - cross(0.1)?).abs() / 0.8;
+    let (Some(x_hi), Some(x_lo)) = (cross(0.9), cross(0.1)) else {
+        return Ok(None);
+    };
+    let run = (x_hi - x_lo).abs() / 0.8;
     let max_slope = prof
         .windows(2)
         .map(|p| {
@@ -137,7 +141,7 @@ pub fn riser_profile(
                 .to_degrees()
         })
         .fold(0.0, f64::max);
-    Some(Riser {
+    Ok(Some(Riser {
         kind: tile.kind,
         level,
         step: tile.value,
@@ -145,5 +149,5 @@ pub fn riser_profile(
         run,
         steepness_deg: (dz.abs() / run).atan().to_degrees(),
         max_slope_deg: max_slope,
-    })
+    }))
 }

@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use super::{CHECKPOINT_FILE, TrainConfig, load_policy_checkpoint, read_training_metadata};
+use crate::cli::PolicySource;
 use crate::env::ObsLayout;
 use crate::policy::Policy;
 use crate::rl::{ActWorkspace, ActorCritic};
 use crate::robot::robot_config_path;
-use crate::verbs::PolicySource;
 
 /// The deterministic policy of a training checkpoint.
 pub struct CheckpointPolicy {

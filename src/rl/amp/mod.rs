@@ -1,7 +1,6 @@
 //! Adversarial motion priors: the discriminator, its exact gradient penalty, replay buffer,
 //! experience dataset and style reward.
 
-pub mod bench;
 pub mod config;
 pub mod discriminator;
 pub mod expert;

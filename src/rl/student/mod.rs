@@ -1,7 +1,6 @@
 //! The blind student policy (LSTM memory encoder, g_m, the teacher's low-level net), DAgger
 //! data and the supervised update.
 
-pub mod bench;
 pub mod config;
 pub mod dagger;
 pub mod policy;

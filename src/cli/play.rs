@@ -7,19 +7,16 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use super::{PolicySource, parse_command, resolve_path};
+use super::args::PolicyArgs;
+use super::policy_source::PolicySource;
 use crate::env::VecEnv;
 use crate::eval::{PlayConfig, evaluation_config, play};
+use crate::shipped_files::shipped_path;
 
 #[derive(Debug, Args)]
 pub struct PlayArgs {
-    /// Policy checkpoint, or a built-in fixed policy: `zero` (stand still) or `march`
-    /// (open-loop march in place).
-    #[arg(long, value_name = "CKPT")]
-    pub policy: String,
-    /// Robot (name or TOML) for a built-in policy; a checkpoint knows its robot.
-    #[arg(long, default_value = "hexapod")]
-    pub robot: String,
+    #[command(flatten)]
+    pub source: PolicyArgs,
     /// Terrain preset (TOML); the robot's flat floor if not given.
     #[arg(long, value_name = "PRESET.toml")]
     pub terrain: Option<PathBuf>,
@@ -53,7 +50,7 @@ pub struct PlayOutcome {
 
 pub fn execute(args: &PlayArgs, mut source: PolicySource) -> anyhow::Result<PlayOutcome> {
     let cfg = evaluation_config(&source.env);
-    let terrain = args.terrain.as_deref().map(resolve_path);
+    let terrain = args.terrain.as_deref().map(shipped_path).transpose()?;
     let mut env = VecEnv::new(&source.robot_config, terrain.as_deref(), cfg, 1)
         .with_context(|| format!("building the env for {}", source.name))?;
     let play_cfg = PlayConfig {
@@ -79,8 +76,8 @@ pub fn execute(args: &PlayArgs, mut source: PolicySource) -> anyhow::Result<Play
 }
 
 /// Runs `play`; the last line printed is a JSON object.
-pub fn run(args: PlayArgs, source: PolicySource) -> anyhow::Result<ExitCode> {
-    let o = execute(&args, source)?;
+pub fn run(args: PlayArgs) -> anyhow::Result<ExitCode> {
+    let o = execute(&args, args.source.load()?)?;
     let [vx, vy, wz] = o.mean_velocity;
     println!(
         "played {} for {:.1} s ({} steps): {} fall(s), moved {:.2} m, mean velocity vx {vx:.3} \
@@ -90,4 +87,36 @@ pub fn run(args: PlayArgs, source: PolicySource) -> anyhow::Result<ExitCode> {
     println!("wrote {} (open it in Foxglove)", o.out.display());
     println!("{}", serde_json::to_string(&o)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// Parses `vx,vy,wz` (m/s, m/s, rad/s).
+pub fn parse_command(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected vx,vy,wz (three numbers), got {s:?}"));
+    }
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p
+            .parse::<f64>()
+            .map_err(|e| format!("{p:?} in {s:?}: {e}"))?;
+        if !o.is_finite() {
+            return Err(format!("{p:?} in {s:?} is not finite"));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_parse_with_signs_and_spaces() {
+        assert_eq!(parse_command("0.5,0,0"), Ok([0.5, 0.0, 0.0]));
+        assert_eq!(parse_command("-0.3, 0.1 ,-1"), Ok([-0.3, 0.1, -1.0]));
+        assert!(parse_command("1,2").is_err());
+        assert!(parse_command("a,0,0").is_err());
+        assert!(parse_command("nan,0,0").is_err());
+    }
 }

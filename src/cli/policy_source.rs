@@ -1,10 +1,14 @@
-use std::path::{Path, PathBuf};
+//! The policy a verb drives (a built-in fixed controller or a loaded checkpoint) with what it
+//! was trained for. `--policy zero` and `--policy march` name the built-ins, which need no
+//! checkpoint.
+
+use std::path::PathBuf;
 
 use anyhow::Context;
 
 use crate::env::EnvConfig;
 use crate::policy::{MarchPolicy, Policy, ZeroPolicy};
-use crate::robot::{Robot, robot_config_path};
+use crate::robot::{Robot, find_robot_config};
 
 /// A policy ready to drive, with what it was trained for.
 pub struct PolicySource {
@@ -29,7 +33,8 @@ pub fn builtin_policy(name: &str, robot: &str) -> anyhow::Result<Option<PolicySo
     if !BUILTIN_POLICIES.contains(&name) {
         return Ok(None);
     }
-    let robot_config = robot_config_path(robot);
+    let robot_config = find_robot_config(robot)
+        .with_context(|| format!("built-in policy `{name}` for robot `{robot}`"))?;
     let env = EnvConfig::default();
     let policy: Box<dyn Policy> = match name {
         "zero" => Box::new(ZeroPolicy),
@@ -48,50 +53,9 @@ pub fn builtin_policy(name: &str, robot: &str) -> anyhow::Result<Option<PolicySo
     }))
 }
 
-/// Parses `vx,vy,wz` (m/s, m/s, rad/s).
-pub fn parse_command(s: &str) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        return Err(format!("expected vx,vy,wz (three numbers), got {s:?}"));
-    }
-    let mut out = [0.0; 3];
-    for (o, p) in out.iter_mut().zip(&parts) {
-        *o = p
-            .parse::<f64>()
-            .map_err(|e| format!("{p:?} in {s:?}: {e}"))?;
-        if !o.is_finite() {
-            return Err(format!("{p:?} in {s:?} is not finite"));
-        }
-    }
-    Ok(out)
-}
-
-/// A path as given if it exists, else the same path under the gaitforge source tree (so
-/// `terrains/flat.toml` works from any folder), else as given.
-pub fn resolve_path(p: &Path) -> PathBuf {
-    if p.exists() || p.is_absolute() {
-        return p.to_path_buf();
-    }
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join(p);
-    if shipped.exists() {
-        shipped
-    } else {
-        p.to_path_buf()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn commands_parse_with_signs_and_spaces() {
-        assert_eq!(parse_command("0.5,0,0"), Ok([0.5, 0.0, 0.0]));
-        assert_eq!(parse_command("-0.3, 0.1 ,-1"), Ok([-0.3, 0.1, -1.0]));
-        assert!(parse_command("1,2").is_err());
-        assert!(parse_command("a,0,0").is_err());
-        assert!(parse_command("nan,0,0").is_err());
-    }
 
     #[test]
     fn builtins_and_others() {

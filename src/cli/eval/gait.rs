@@ -5,48 +5,21 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::{Args, Subcommand};
+use clap::Args;
 
-use super::PolicySource;
+use crate::atomic_write::write_atomic;
+use crate::cli::args::{JsonArg, PolicyArgs};
+use crate::cli::policy_source::PolicySource;
 use crate::env::VecEnv;
 use crate::eval::{
     GaitEvalConfig, GaitReport, eval_gait, evaluation_config, gait_diagram_png,
     velocity_tracking_png,
 };
 
-/// `eval` verbs.
-#[derive(Debug, Subcommand)]
-pub enum EvalCommand {
-    /// Gait metrics (duty factor, phases, group spread and offset), velocity tracking and
-    /// falls under forward 0.5 m/s, backward 0.3 m/s, sideways 0.3 m/s and turning 0.5 rad/s;
-    /// writes a gait diagram and a velocity-tracking PNG. The last line is a JSON object.
-    Gait(GaitArgs),
-}
-
-impl EvalCommand {
-    /// The `--policy` argument, for the caller to load.
-    pub fn policy(&self) -> &str {
-        match self {
-            EvalCommand::Gait(a) => &a.policy,
-        }
-    }
-    /// The `--robot` argument (for built-in policies).
-    pub fn robot(&self) -> &str {
-        match self {
-            EvalCommand::Gait(a) => &a.robot,
-        }
-    }
-}
-
 #[derive(Debug, Args)]
 pub struct GaitArgs {
-    /// Policy checkpoint, or a built-in fixed policy: `zero` (stand still) or `march`
-    /// (open-loop march in place).
-    #[arg(long, value_name = "CKPT")]
-    pub policy: String,
-    /// Robot (name or TOML) for a built-in policy; a checkpoint knows its robot.
-    #[arg(long, default_value = "hexapod")]
-    pub robot: String,
+    #[command(flatten)]
+    pub source: PolicyArgs,
     /// Folder for gait.png, velocity.png and gait.json.
     #[arg(long, value_name = "DIR", default_value = "eval")]
     pub out: PathBuf,
@@ -59,9 +32,8 @@ pub struct GaitArgs {
     /// Foot force above which a foot counts as in contact, N (0 = 2% of the robot's weight).
     #[arg(long, default_value_t = 0.0)]
     pub contact_threshold: f64,
-    /// Print only the JSON object (no table).
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub json: JsonArg,
 }
 
 /// Files `eval gait` wrote, with its report.
@@ -109,8 +81,11 @@ pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<Gait
     let velocity_png = args.out.join("velocity.png");
     velocity_tracking_png(&report.trace, &title, &velocity_png)?;
     let json = args.out.join("gait.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&report)? + "\n")
-        .with_context(|| format!("writing {}", json.display()))?;
+    write_atomic(
+        &json,
+        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+    )
+    .with_context(|| format!("writing {}", json.display()))?;
     Ok(GaitOutcome {
         report,
         gait_png,
@@ -124,10 +99,10 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// Runs `eval gait`; the last line printed is the report as one JSON object.
-pub fn run_gait(args: GaitArgs, source: PolicySource) -> anyhow::Result<ExitCode> {
-    let o = execute(&args, source)?;
+pub fn run(args: GaitArgs) -> anyhow::Result<ExitCode> {
+    let o = execute(&args, args.source.load()?)?;
     let r = &o.report;
-    if !args.json {
+    if !args.json.json {
         println!(
             "{} ({} gait), {:.1} s measured, contact above {:.2} N",
             r.robot, r.gait, r.measured_s, r.contact_threshold_n
@@ -172,11 +147,4 @@ pub fn run_gait(args: GaitArgs, source: PolicySource) -> anyhow::Result<ExitCode
     }
     println!("{}", serde_json::to_string(r)?);
     Ok(ExitCode::SUCCESS)
-}
-
-/// Runs an `eval` verb.
-pub fn run(cmd: EvalCommand, source: PolicySource) -> anyhow::Result<ExitCode> {
-    match cmd {
-        EvalCommand::Gait(args) => run_gait(args, source),
-    }
 }

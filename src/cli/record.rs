@@ -7,20 +7,16 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use super::PolicySource;
+use super::args::PolicyArgs;
+use super::policy_source::PolicySource;
 use crate::env::VecEnv;
 use crate::eval::{RecordConfig, evaluation_config, record_experience};
 use crate::log::write_experience;
 
 #[derive(Debug, Args)]
 pub struct RecordArgs {
-    /// Policy checkpoint, or a built-in fixed policy: `zero` (stand still) or `march`
-    /// (open-loop march in place).
-    #[arg(long, value_name = "CKPT")]
-    pub policy: String,
-    /// Robot (name or TOML) for a built-in policy; a checkpoint knows its robot.
-    #[arg(long, default_value = "hexapod")]
-    pub robot: String,
+    #[command(flatten)]
+    pub source: PolicyArgs,
     /// Where to write the dataset (MCAP).
     #[arg(long, value_name = "PATH.mcap", default_value = "experience.mcap")]
     pub out: PathBuf,
@@ -78,8 +74,8 @@ pub fn execute(args: &RecordArgs, mut source: PolicySource) -> anyhow::Result<Re
 }
 
 /// Runs `record`; the last line printed is a JSON object.
-pub fn run(args: RecordArgs, source: PolicySource) -> anyhow::Result<ExitCode> {
-    let out = execute(&args, source)?;
+pub fn run(args: RecordArgs) -> anyhow::Result<ExitCode> {
+    let out = execute(&args, args.source.load()?)?;
     let segments: Vec<String> = RecordConfig::default()
         .sequence
         .iter()

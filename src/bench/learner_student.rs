@@ -7,9 +7,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
 
-use super::{DaggerStorage, StudentConfig, StudentPolicy, StudentTrainer};
+use super::learner::{ENVS, STEPS};
+use super::stats::round;
 use crate::nn::init::standard_normal;
-use crate::rl::bench::{ENVS, STEPS, round};
+use crate::rl::student::{DaggerStorage, StudentConfig, StudentPolicy, StudentTrainer};
 
 /// Times one update after a one-minibatch warm-up.
 pub fn bench_student() -> anyhow::Result<Value> {

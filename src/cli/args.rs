@@ -1,0 +1,51 @@
+//! Argument groups several verbs share, defined once and flattened into each verb's arguments.
+
+use clap::Args;
+
+use super::policy_source::{PolicySource, builtin_policy};
+
+/// The most worker threads a verb accepts.
+pub const MAX_THREADS: u64 = 1024;
+
+/// `--policy` and `--robot`: the policy a verb drives.
+#[derive(Debug, Clone, Args)]
+pub struct PolicyArgs {
+    /// Policy checkpoint, or a built-in fixed policy: `zero` (stand still) or `march`
+    /// (open-loop march in place).
+    #[arg(long, value_name = "CKPT")]
+    pub policy: String,
+    /// Robot (name or TOML) for a built-in policy; a checkpoint knows its robot.
+    #[arg(long, default_value = "hexapod")]
+    pub robot: String,
+}
+
+impl PolicyArgs {
+    /// A built-in controller by its name, else the checkpoint file or run folder `--policy`
+    /// names.
+    pub fn load(&self) -> anyhow::Result<PolicySource> {
+        if let Some(source) = builtin_policy(&self.policy, &self.robot)? {
+            return Ok(source);
+        }
+        crate::train::checkpoint_policy_source(std::path::Path::new(&self.policy))
+    }
+}
+
+/// `--threads`: the size of the verb's worker pool.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct ThreadsArg {
+    /// Worker threads (a dedicated rayon pool; 1 to 1024).
+    #[arg(
+        long,
+        default_value_t = 1,
+        value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS)
+    )]
+    pub threads: usize,
+}
+
+/// `--json`: print only the JSON report.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct JsonArg {
+    /// Print only the JSON object (still the last line).
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,48 @@
+//! The verbs of the command line and their dispatch.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use super::{bench, eval, play, record, robots, terrain, train};
+
+/// gaitforge: natural, robust legged gaits on CPU (MuJoCo + PPO/AMP).
+#[derive(Debug, Parser)]
+#[command(name = "gaitforge", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the built-in robots and validate their configs, or check one config.
+    Robots(robots::RobotsArgs),
+    /// Measure speeds; the last line printed is a JSON object.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+    /// Generate a terrain preset: summary, shaded PNG, MuJoCo ray-cast check.
+    Terrain(terrain::TerrainArgs),
+    /// Train a policy (default: the hexapod's stage 1 on flat ground).
+    Train(train::TrainArgs),
+    /// Record the experience dataset (AMP states) of a policy on flat ground, as MCAP.
+    Record(record::RecordArgs),
+    /// Roll a policy out and log base pose, joints, contacts and velocities as MCAP.
+    Play(play::PlayArgs),
+    /// Evaluate a policy; the last line is a JSON object.
+    #[command(subcommand)]
+    Eval(eval::EvalCommand),
+}
+
+/// Runs one parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Robots(args) => robots::run(args),
+        Command::Bench(cmd) => bench::run(cmd),
+        Command::Terrain(args) => terrain::run(args),
+        Command::Train(args) => train::run(args),
+        Command::Record(args) => record::run(args),
+        Command::Play(args) => play::run(args),
+        Command::Eval(cmd) => eval::run(cmd),
+    }
+}
