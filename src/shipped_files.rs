@@ -110,7 +110,7 @@ mod tests {
             home: Some(home.clone()),
             source_tree: tree.clone(),
         };
-        let rel = Path::new("terrains/only_here.toml");
+        let rel = Path::new("shipped_test_presets/only_here.toml");
         touch(&tree.join(rel));
         assert_eq!(roots.find(rel), Ok(tree.join(rel)));
         touch(&home.join(rel));
@@ -125,7 +125,8 @@ mod tests {
         touch(&home.join(here));
         assert_eq!(roots.find(here), Ok(here.to_path_buf()));
         // Folders are found too.
-        assert_eq!(roots.find(Path::new("terrains")), Ok(home.join("terrains")));
+        let folder = Path::new("shipped_test_presets");
+        assert_eq!(roots.find(folder), Ok(home.join(folder)));
         std::fs::remove_dir_all(&home).unwrap();
         std::fs::remove_dir_all(&tree).unwrap();
     }

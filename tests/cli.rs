@@ -1,5 +1,6 @@
 //! The binary as a user runs it.
 
+use std::path::Path;
 use std::process::Command;
 
 fn gaitforge(args: &[&str]) -> std::process::Output {
@@ -7,6 +8,18 @@ fn gaitforge(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .expect("the binary runs")
+}
+
+/// Runs the binary in `dir` (outside the source tree), with `GAITFORGE_HOME` set to `home` or
+/// unset.
+fn gaitforge_in(dir: &Path, home: Option<&Path>, args: &[&str]) -> std::process::Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gaitforge"));
+    cmd.current_dir(dir).args(args);
+    match home {
+        Some(h) => cmd.env("GAITFORGE_HOME", h),
+        None => cmd.env_remove("GAITFORGE_HOME"),
+    };
+    cmd.output().expect("the binary runs")
 }
 
 /// Runs a verb that must succeed and parses the JSON object it prints as its last line.
@@ -65,6 +78,131 @@ fn robots_check_rejects_a_config_with_a_missing_joint() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn threads_beyond_reason_are_refused_by_every_verb_that_takes_them() {
+    for verb in [&["bench", "sim", "--raw"][..], &["bench", "learner"]] {
+        for bad in ["0", "1025", "100000"] {
+            let args = [verb, &["--threads", bad]].concat();
+            let out = gaitforge(&args);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{args:?}");
+            assert!(
+                stderr.contains(&format!("invalid value '{bad}' for '--threads"))
+                    && stderr.contains("1..=1024"),
+                "{args:?}: {stderr}"
+            );
+        }
+    }
+}
+
+#[test]
+fn shipped_presets_are_found_from_any_folder_and_under_gaitforge_home() {
+    let dir = std::env::temp_dir().join(format!("gaitforge-home-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (home, work) = (dir.join("home"), dir.join("work"));
+    std::fs::create_dir_all(home.join("terrains")).unwrap();
+    std::fs::create_dir_all(&work).unwrap();
+    std::fs::copy(
+        "terrains/stairs_eval.toml",
+        home.join("terrains/home_only.toml"),
+    )
+    .unwrap();
+
+    // From a folder without the shipped files: the source tree's preset, checked in MuJoCo.
+    let out = gaitforge_in(
+        &work,
+        None,
+        &[
+            "terrain",
+            "--preset",
+            "terrains/stairs_eval.toml",
+            "--check-mujoco",
+            "200",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let source_tree = Path::new(env!("CARGO_MANIFEST_DIR")).join("terrains/stairs_eval.toml");
+    assert!(
+        stdout.contains(&format!("preset {}", source_tree.display())),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("mujoco: stairs_straight level 2 riser 0.200 m"),
+        "{stdout}"
+    );
+
+    // A preset only under $GAITFORGE_HOME.
+    let out = gaitforge_in(
+        &work,
+        Some(&home),
+        &["terrain", "--preset", "terrains/home_only.toml"],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let in_home = home.join("terrains/home_only.toml");
+    assert!(
+        stdout.contains(&format!("preset {}", in_home.display())),
+        "{stdout}"
+    );
+
+    // A preset nowhere: the error names the file and every place looked in.
+    let out = gaitforge_in(
+        &work,
+        Some(&home),
+        &["terrain", "--preset", "terrains/none.toml"],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    let missing = |root: &Path| root.join("terrains/none.toml").display().to_string();
+    for part in [
+        "terrains/none.toml: not found; looked in terrains/none.toml (as given)".to_string(),
+        format!("{} ($GAITFORGE_HOME)", missing(&home)),
+        format!(
+            "{} (the source tree)",
+            missing(Path::new(env!("CARGO_MANIFEST_DIR")))
+        ),
+    ] {
+        assert!(stderr.contains(&part), "{part} missing in {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn terrain_scale_bench_rests_a_box_on_the_stairs() {
+    let report = json_report(&[
+        "bench",
+        "terrain-scale",
+        "--scales",
+        "0.1,0.05",
+        "--steps",
+        "50",
+        "--set",
+        "levels=2",
+    ]);
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4, "{report}");
+    for c in cases {
+        assert!(c["steps_per_s"].as_f64().unwrap() > 0.0, "{c}");
+        assert!(c["contacts"].as_u64().unwrap() > 0, "{c}");
+        // The 0.2 m box settles with its centre half an edge above the ground under it.
+        let (z, ground) = (
+            c["box_z"].as_f64().unwrap(),
+            c["ground_z"].as_f64().unwrap(),
+        );
+        assert!((z - ground - 0.1).abs() < 2e-3, "{c}");
+    }
 }
 
 #[test]
