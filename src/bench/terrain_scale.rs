@@ -40,8 +40,8 @@ pub struct TerrainScaleOptions {
     pub overrides: Vec<String>,
 }
 
-/// Steps the box on each scale and place; the JSON record lists steps/s, contacts and the
-/// box's final height per case.
+/// Steps the box on each scale and place, printing one line per case on stderr; the JSON
+/// record lists steps/s, contacts and the box's final height per case.
 pub fn terrain_scale_bench(preset: &Path, opts: &TerrainScaleOptions) -> anyhow::Result<Value> {
     let mut cases = Vec::new();
     for &scale in &opts.scales {
@@ -84,7 +84,7 @@ pub fn terrain_scale_bench(preset: &Path, opts: &TerrainScaleOptions) -> anyhow:
                 "box_z": d.qpos()[2],
                 "ground_z": ground,
             });
-            println!(
+            eprintln!(
                 "scale {scale} m: box on {place}: {:.0} steps/s, {} contacts, z {:.3} m",
                 case["steps_per_s"].as_f64().unwrap_or(0.0),
                 d.contacts().len(),
