@@ -49,3 +49,32 @@ pub struct JsonArg {
     #[arg(long)]
     pub json: bool,
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Threads {
+        #[command(flatten)]
+        threads: ThreadsArg,
+    }
+
+    fn parse(args: &[&str]) -> Result<usize, clap::Error> {
+        Threads::try_parse_from(std::iter::once("t").chain(args.iter().copied()))
+            .map(|t| t.threads.threads)
+    }
+
+    #[test]
+    fn threads_default_to_one_and_stay_within_bounds() {
+        assert_eq!(parse(&[]).unwrap(), 1);
+        assert_eq!(parse(&["--threads", "1"]).unwrap(), 1);
+        assert_eq!(parse(&["--threads", "1024"]).unwrap(), 1024);
+        for bad in ["0", "1025", "two"] {
+            let err = parse(&["--threads", bad]).unwrap_err();
+            assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation, "{bad}");
+        }
+    }
+}
