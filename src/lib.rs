@@ -20,6 +20,6 @@ pub mod nn;
 pub mod plot;
 pub mod rl;
 pub mod robot;
+pub mod shipped_files;
 pub mod terrain;
 pub mod train;
-pub mod verbs;
