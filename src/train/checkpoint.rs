@@ -1,11 +1,14 @@
 //! A training checkpoint: the actor-critic's tensors, Adam's moments, and what a resume or a
 //! `play` needs (iteration, robot, observation layouts, the full config) in the metadata.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use super::TrainConfig;
 use crate::checkpoint::{self, CheckpointError, CheckpointMeta};
+use crate::env::ObsLayout;
 use crate::nn::ParamStore;
 use crate::rl::{ActorCritic, LrSchedule, Ppo};
 
@@ -14,24 +17,45 @@ pub const ACTOR_CRITIC_KIND: &str = "actor_critic";
 const EXP_AVG: &str = "optimizer.exp_avg.";
 const EXP_AVG_SQ: &str = "optimizer.exp_avg_sq.";
 
+/// Why a training checkpoint could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainingCheckpointError {
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    #[error("checkpoint {path}: metadata key `kind` is {found:?}, expected {ACTOR_CRITIC_KIND:?}")]
+    Kind { path: PathBuf, found: String },
+    /// The checkpoint was trained on other observations than the env now produces.
+    #[error(
+        "checkpoint {path}: the {which} observation layout differs from this config's: {difference}"
+    )]
+    Layout {
+        path: PathBuf,
+        /// `actor` or `critic`.
+        which: &'static str,
+        difference: String,
+    },
+}
+
 /// The non-tensor part of a training checkpoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainingCheckpoint {
     pub iteration: usize,
     pub robot: String,
-    /// The actor's observation layout (`ObsLayout` as JSON).
-    pub observation_layout: serde_json::Value,
-    /// The critic's observation layout.
-    pub critic_layout: serde_json::Value,
-    /// The `TrainConfig` that produced it.
-    pub config: serde_json::Value,
+    /// The actor's observation layout (metadata key `observation_layout`).
+    pub observation_layout: ObsLayout,
+    /// The critic's observation layout (metadata key `extra.critic_layout`).
+    pub critic_layout: ObsLayout,
+    /// The config that produced it (metadata key `config`).
+    pub config: TrainConfig,
 }
 
+/// Metadata key `extra` of a training checkpoint; `L` is the critic's layout, read as JSON
+/// first so that its errors name `extra.critic_layout`.
 #[derive(Debug, Serialize, Deserialize)]
-struct Extra {
+struct Extra<L> {
     iteration: usize,
     robot: String,
-    critic_layout: serde_json::Value,
+    critic_layout: L,
     adam_steps: u64,
     learning_rate: f32,
 }
@@ -40,6 +64,30 @@ fn moment_store(like: &ParamStore, values: &[f32]) -> ParamStore {
     let mut store = like.clone();
     store.values_mut().copy_from_slice(values);
     store
+}
+
+fn to_json<T: Serialize>(
+    path: &Path,
+    key: &str,
+    value: &T,
+) -> Result<serde_json::Value, CheckpointError> {
+    serde_json::to_value(value).map_err(|source| CheckpointError::BadMetadata {
+        path: path.to_path_buf(),
+        key: key.into(),
+        source,
+    })
+}
+
+fn from_json<T: DeserializeOwned>(
+    path: &Path,
+    key: &str,
+    value: &serde_json::Value,
+) -> Result<T, CheckpointError> {
+    T::deserialize(value).map_err(|source| CheckpointError::BadMetadata {
+        path: path.to_path_buf(),
+        key: key.into(),
+        source,
+    })
 }
 
 /// Writes the checkpoint atomically.
@@ -54,16 +102,16 @@ pub fn save_training_checkpoint(
     let v = moment_store(&ac.params, v);
     let stores = [("", &ac.params), (EXP_AVG, &m), (EXP_AVG_SQ, &v)];
     let mut meta = CheckpointMeta::new(ACTOR_CRITIC_KIND, &stores);
-    meta.observation_layout = state.observation_layout.clone();
-    meta.config = state.config.clone();
-    meta.extra = serde_json::to_value(Extra {
+    meta.observation_layout = to_json(path, "observation_layout", &state.observation_layout)?;
+    meta.config = to_json(path, "config", &state.config)?;
+    let extra = Extra {
         iteration: state.iteration,
         robot: state.robot.clone(),
-        critic_layout: state.critic_layout.clone(),
+        critic_layout: &state.critic_layout,
         adam_steps: ppo.optimizer().steps(),
         learning_rate: ppo.learning_rate,
-    })
-    .expect("plain data serializes");
+    };
+    meta.extra = to_json(path, "extra", &extra)?;
     checkpoint::save(path, &stores, &meta)
 }
 
@@ -71,7 +119,7 @@ pub fn save_training_checkpoint(
 fn load_tensors(
     path: &Path,
     ac: &mut ActorCritic,
-) -> anyhow::Result<(CheckpointMeta, ParamStore, ParamStore)> {
+) -> Result<(CheckpointMeta, ParamStore, ParamStore), CheckpointError> {
     let mut m = ac.params.clone();
     let mut v = ac.params.clone();
     let meta = {
@@ -90,16 +138,15 @@ pub fn load_training_checkpoint(
     path: &Path,
     ac: &mut ActorCritic,
     ppo: &mut Ppo,
-) -> anyhow::Result<TrainingCheckpoint> {
+) -> Result<TrainingCheckpoint, TrainingCheckpointError> {
     let (meta, m, v) = load_tensors(path, ac)?;
-    let state = describe(path, &meta)?;
-    let extra = extra_of(path, &meta)?;
+    let (state, optimizer) = describe(path, &meta)?;
     ppo.optimizer_mut()
-        .set_state(m.values(), v.values(), extra.adam_steps);
+        .set_state(m.values(), v.values(), optimizer.adam_steps);
     // The adaptive schedule's current rate is state; a fixed rate is configuration, so a
     // `--set ppo.learning_rate=...` on resume takes effect.
     if ppo.cfg.schedule == LrSchedule::Adaptive {
-        ppo.learning_rate = extra.learning_rate;
+        ppo.learning_rate = optimizer.learning_rate;
     }
     Ok(state)
 }
@@ -108,35 +155,44 @@ pub fn load_training_checkpoint(
 pub fn load_policy_checkpoint(
     path: &Path,
     ac: &mut ActorCritic,
-) -> anyhow::Result<TrainingCheckpoint> {
+) -> Result<TrainingCheckpoint, TrainingCheckpointError> {
     let (meta, _, _) = load_tensors(path, ac)?;
-    describe(path, &meta)
-}
-
-fn extra_of(path: &Path, meta: &CheckpointMeta) -> anyhow::Result<Extra> {
-    serde_json::from_value(meta.extra.clone())
-        .map_err(|e| anyhow::anyhow!("{}: metadata key `extra`: {e}", path.display()))
+    Ok(describe(path, &meta)?.0)
 }
 
 /// The metadata of a training checkpoint, without loading tensors.
-pub fn read_training_metadata(path: &Path) -> anyhow::Result<TrainingCheckpoint> {
+pub fn read_training_metadata(path: &Path) -> Result<TrainingCheckpoint, TrainingCheckpointError> {
     let meta = checkpoint::load_metadata(path)?;
-    describe(path, &meta)
+    Ok(describe(path, &meta)?.0)
 }
 
-fn describe(path: &Path, meta: &CheckpointMeta) -> anyhow::Result<TrainingCheckpoint> {
-    anyhow::ensure!(
-        meta.kind == ACTOR_CRITIC_KIND,
-        "{}: metadata key `kind` is {:?}, expected {ACTOR_CRITIC_KIND:?}",
-        path.display(),
-        meta.kind
-    );
-    let extra = extra_of(path, meta)?;
-    Ok(TrainingCheckpoint {
+/// Adam's state as the metadata records it.
+struct OptimizerState {
+    adam_steps: u64,
+    learning_rate: f32,
+}
+
+fn describe(
+    path: &Path,
+    meta: &CheckpointMeta,
+) -> Result<(TrainingCheckpoint, OptimizerState), TrainingCheckpointError> {
+    if meta.kind != ACTOR_CRITIC_KIND {
+        return Err(TrainingCheckpointError::Kind {
+            path: path.to_path_buf(),
+            found: meta.kind.clone(),
+        });
+    }
+    let extra: Extra<serde_json::Value> = from_json(path, "extra", &meta.extra)?;
+    let state = TrainingCheckpoint {
         iteration: extra.iteration,
         robot: extra.robot,
-        observation_layout: meta.observation_layout.clone(),
-        critic_layout: extra.critic_layout,
-        config: meta.config.clone(),
-    })
+        observation_layout: from_json(path, "observation_layout", &meta.observation_layout)?,
+        critic_layout: from_json(path, "extra.critic_layout", &extra.critic_layout)?,
+        config: from_json(path, "config", &meta.config)?,
+    };
+    let optimizer = OptimizerState {
+        adam_steps: extra.adam_steps,
+        learning_rate: extra.learning_rate,
+    };
+    Ok((state, optimizer))
 }

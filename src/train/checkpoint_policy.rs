@@ -4,8 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use super::{CHECKPOINT_FILE, TrainConfig, load_policy_checkpoint, read_training_metadata};
-use crate::env::ObsLayout;
+use super::{CHECKPOINT_FILE, load_policy_checkpoint, read_training_metadata};
 use crate::policy::Policy;
 use crate::rl::{ActWorkspace, ActorCritic};
 use crate::robot::robot_config_path;
@@ -48,12 +47,7 @@ pub fn checkpoint_file(path: &Path) -> PathBuf {
 pub fn checkpoint_policy_source(path: &Path) -> anyhow::Result<PolicySource> {
     let file = checkpoint_file(path);
     let meta = read_training_metadata(&file)?;
-    let cfg: TrainConfig = serde_json::from_value(meta.config.clone())
-        .with_context(|| format!("{}: metadata key `config`", file.display()))?;
-    let actor: ObsLayout = serde_json::from_value(meta.observation_layout.clone())
-        .with_context(|| format!("{}: metadata key `observation_layout`", file.display()))?;
-    let critic: ObsLayout = serde_json::from_value(meta.critic_layout.clone())
-        .with_context(|| format!("{}: metadata key `extra.critic_layout`", file.display()))?;
+    let (cfg, actor, critic) = (meta.config, meta.observation_layout, meta.critic_layout);
     let robot_config = robot_config_path(&cfg.robot);
     let actions = crate::robot::Robot::load(&robot_config)
         .with_context(|| format!("the checkpoint's robot {}", cfg.robot))?

@@ -1,16 +1,27 @@
 //! Training runs: config, the PPO loop, metrics and checkpoints.
 
+mod bookkeeping;
 mod checkpoint;
 mod checkpoint_policy;
 mod config;
+mod csv_record;
+mod iteration_row;
+mod layout_check;
 mod metrics;
+mod progress;
+mod rollout;
+mod run_state;
 mod trainer;
+mod update;
 
 pub use checkpoint::{
-    ACTOR_CRITIC_KIND, TrainingCheckpoint, load_policy_checkpoint, load_training_checkpoint,
-    read_training_metadata, save_training_checkpoint,
+    ACTOR_CRITIC_KIND, TrainingCheckpoint, TrainingCheckpointError, load_policy_checkpoint,
+    load_training_checkpoint, read_training_metadata, save_training_checkpoint,
 };
 pub use checkpoint_policy::{CheckpointPolicy, checkpoint_file, checkpoint_policy_source};
 pub use config::TrainConfig;
-pub use metrics::MetricsCsv;
+pub use csv_record::{Record, RecordError, to_record};
+pub use iteration_row::{IterationRow, RewardTerms};
+pub use layout_check::{check_layouts, first_difference};
+pub use metrics::{Continued, MetricsCsv, MetricsError};
 pub use trainer::{CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainOutcome, train};

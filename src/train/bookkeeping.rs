@@ -1,0 +1,141 @@
+//! Bookkeeping after each update: the metrics row, progress, and checkpoints on schedule.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::TrainConfig;
+use super::checkpoint::{TrainingCheckpoint, save_training_checkpoint};
+use super::iteration_row::{IterationRow, RewardTerms};
+use super::metrics::MetricsCsv;
+use super::progress::Progress;
+use super::rollout::RolloutSummary;
+use super::run_state::RunState;
+use super::update::UpdateSummary;
+use crate::env::VecEnv;
+use crate::rl::{ActorCritic, Ppo};
+
+/// Writes the run's checkpoint: the metadata except the iteration is fixed for a run.
+pub struct CheckpointWriter {
+    pub path: PathBuf,
+    template: TrainingCheckpoint,
+}
+
+impl CheckpointWriter {
+    pub fn new(path: PathBuf, env: &VecEnv, cfg: &TrainConfig) -> Self {
+        CheckpointWriter {
+            path,
+            template: TrainingCheckpoint {
+                iteration: 0,
+                robot: env.robot().config.name.clone(),
+                observation_layout: env.actor_layout.clone(),
+                critic_layout: env.critic_layout.clone(),
+                config: cfg.clone(),
+            },
+        }
+    }
+
+    pub fn save(&self, ac: &ActorCritic, ppo: &Ppo, iteration: usize) -> anyhow::Result<()> {
+        let state = TrainingCheckpoint {
+            iteration,
+            ..self.template.clone()
+        };
+        save_training_checkpoint(&self.path, ac, ppo, &state)
+            .with_context(|| format!("writing the checkpoint {}", self.path.display()))
+    }
+}
+
+pub struct Bookkeeping {
+    pub metrics: MetricsCsv,
+    pub checkpoints: CheckpointWriter,
+    pub progress: Progress,
+    checkpoint_every: usize,
+    /// Policy steps of one iteration (steps per env times envs).
+    steps_per_iteration: usize,
+    term_names: Vec<&'static str>,
+}
+
+impl Bookkeeping {
+    pub fn new(
+        metrics: MetricsCsv,
+        checkpoints: CheckpointWriter,
+        progress: Progress,
+        env: &VecEnv,
+        cfg: &TrainConfig,
+    ) -> Self {
+        Bookkeeping {
+            metrics,
+            checkpoints,
+            progress,
+            checkpoint_every: cfg.checkpoint_every,
+            steps_per_iteration: cfg.ppo.num_steps_per_env * env.num_envs(),
+            term_names: env.reward_term_names(),
+        }
+    }
+
+    /// The row of the iteration `state.iteration` just completed.
+    pub fn row(
+        &self,
+        state: &RunState,
+        rollout: &RolloutSummary,
+        update: &UpdateSummary,
+    ) -> IterationRow {
+        let collected = self.steps_per_iteration as u64;
+        let finished = &rollout.finished;
+        let stats = &update.stats;
+        IterationRow {
+            iteration: state.iteration,
+            policy_steps: (state.iteration * self.steps_per_iteration) as u64,
+            steps_per_s: collected as f64 / (rollout.seconds + update.seconds),
+            collect_s: rollout.seconds,
+            learn_s: update.seconds,
+            mean_step_reward: rollout.step_reward_sum / collected as f64,
+            mean_episode_reward: finished.per_episode(finished.reward),
+            mean_episode_length: finished.per_episode(finished.length),
+            episodes: finished.episodes,
+            terminations: finished.terminations,
+            timeouts: finished.timeouts,
+            physics_blowups: finished.physics_blowups,
+            value_loss: stats.value_loss,
+            surrogate_loss: stats.surrogate_loss,
+            entropy: stats.entropy,
+            kl: stats.kl,
+            clip_fraction: stats.clip_fraction,
+            grad_norm: stats.grad_norm,
+            learning_rate: stats.learning_rate as f64,
+            action_std: rollout.action_std,
+            reward_terms: RewardTerms {
+                names: self.term_names.clone(),
+                values: finished
+                    .terms
+                    .iter()
+                    .map(|s| finished.per_episode(*s))
+                    .collect(),
+            },
+        }
+    }
+
+    /// Logs `row`, reports progress, and writes a checkpoint when one is due.
+    pub fn record(
+        &mut self,
+        state: &mut RunState,
+        row: &IterationRow,
+        ac: &ActorCritic,
+        ppo: &Ppo,
+    ) -> anyhow::Result<()> {
+        state.policy_steps += self.steps_per_iteration as u64;
+        state.last_mean_reward = row.mean_episode_reward;
+        state.last_mean_episode_length = row.mean_episode_length;
+        self.metrics.row(row).context("writing metrics.csv")?;
+        let message = format!(
+            "{:.0} steps/s | reward {:.3} | episode {:.0} steps | std {:.2}",
+            row.steps_per_s, row.mean_episode_reward, row.mean_episode_length, row.action_std
+        );
+        self.progress.report(state.iteration, message);
+        let every = self.checkpoint_every;
+        if every > 0 && state.iteration % every == 0 {
+            self.checkpoints.save(ac, ppo, state.iteration)?;
+        }
+        Ok(())
+    }
+}
