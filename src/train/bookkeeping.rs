@@ -133,7 +133,7 @@ impl Bookkeeping {
         );
         self.progress.report(state.iteration, message);
         let every = self.checkpoint_every;
-        if every > 0 && state.iteration % every == 0 {
+        if every > 0 && state.iteration.is_multiple_of(every) {
             self.checkpoints.save(ac, ppo, state.iteration)?;
         }
         Ok(())

@@ -41,14 +41,65 @@ fn plain(text: String) -> Result<String, RecordError> {
     Ok(text)
 }
 
+fn not_a_record() -> RecordError {
+    RecordError("a record is a struct or a map".into())
+}
+
+/// The `serialize_*` methods of sequences, tuples and enum variants with data, all refused
+/// with `$error`.
+macro_rules! refuse_sequences_and_variants {
+    ($error:expr) => {
+        fn serialize_newtype_variant<T: Serialize + ?Sized>(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: &T,
+        ) -> Result<Self::Ok, RecordError> {
+            Err($error)
+        }
+        fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, RecordError> {
+            Err($error)
+        }
+        fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, RecordError> {
+            Err($error)
+        }
+        fn serialize_tuple_struct(
+            self,
+            _: &'static str,
+            _: usize,
+        ) -> Result<Self::SerializeTupleStruct, RecordError> {
+            Err($error)
+        }
+        fn serialize_tuple_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: usize,
+        ) -> Result<Self::SerializeTupleVariant, RecordError> {
+            Err($error)
+        }
+        fn serialize_struct_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: usize,
+        ) -> Result<Self::SerializeStructVariant, RecordError> {
+            Err($error)
+        }
+    };
+}
+
 struct RecordSerializer<'a> {
     record: &'a mut Record,
 }
 
-macro_rules! not_a_record {
+macro_rules! refuse_scalars {
     ($($method:ident: $ty:ty),* $(,)?) => {
         $(fn $method(self, _: $ty) -> Result<(), RecordError> {
-            Err(RecordError("a record is a struct or a map".into()))
+            Err(not_a_record())
         })*
     };
 }
@@ -64,7 +115,7 @@ impl<'a> ser::Serializer for RecordSerializer<'a> {
     type SerializeStruct = MapColumns<'a>;
     type SerializeStructVariant = Impossible<(), RecordError>;
 
-    not_a_record!(
+    refuse_scalars!(
         serialize_bool: bool, serialize_i8: i8, serialize_i16: i16, serialize_i32: i32,
         serialize_i64: i64, serialize_u8: u8, serialize_u16: u16, serialize_u32: u32,
         serialize_u64: u64, serialize_f32: f32, serialize_f64: f64, serialize_char: char,
@@ -72,7 +123,7 @@ impl<'a> ser::Serializer for RecordSerializer<'a> {
     );
 
     fn serialize_none(self) -> Result<(), RecordError> {
-        Err(RecordError("a record is a struct or a map".into()))
+        Err(not_a_record())
     }
     fn serialize_some<T: Serialize + ?Sized>(self, value: &T) -> Result<(), RecordError> {
         value.serialize(self)
@@ -95,37 +146,8 @@ impl<'a> ser::Serializer for RecordSerializer<'a> {
     ) -> Result<(), RecordError> {
         value.serialize(self)
     }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: &T,
-    ) -> Result<(), RecordError> {
-        self.serialize_none()
-    }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, RecordError> {
-        Err(RecordError("a record is a struct or a map".into()))
-    }
-    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, RecordError> {
-        Err(RecordError("a record is a struct or a map".into()))
-    }
-    fn serialize_tuple_struct(
-        self,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleStruct, RecordError> {
-        Err(RecordError("a record is a struct or a map".into()))
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleVariant, RecordError> {
-        Err(RecordError("a record is a struct or a map".into()))
-    }
+    refuse_sequences_and_variants!(not_a_record());
+
     fn serialize_map(self, _: Option<usize>) -> Result<MapColumns<'a>, RecordError> {
         Ok(MapColumns {
             record: self.record,
@@ -133,15 +155,6 @@ impl<'a> ser::Serializer for RecordSerializer<'a> {
     }
     fn serialize_struct(self, _: &'static str, _: usize) -> Result<MapColumns<'a>, RecordError> {
         self.serialize_map(None)
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeStructVariant, RecordError> {
-        Err(RecordError("a record is a struct or a map".into()))
     }
 }
 
@@ -248,37 +261,8 @@ impl ser::Serializer for Cell {
     ) -> Result<String, RecordError> {
         value.serialize(self)
     }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: &T,
-    ) -> Result<String, RecordError> {
-        Err(nested())
-    }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, RecordError> {
-        Err(nested())
-    }
-    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, RecordError> {
-        Err(nested())
-    }
-    fn serialize_tuple_struct(
-        self,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleStruct, RecordError> {
-        Err(nested())
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleVariant, RecordError> {
-        Err(nested())
-    }
+    refuse_sequences_and_variants!(nested());
+
     fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, RecordError> {
         Err(nested())
     }
@@ -287,15 +271,6 @@ impl ser::Serializer for Cell {
         _: &'static str,
         _: usize,
     ) -> Result<Self::SerializeStruct, RecordError> {
-        Err(nested())
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeStructVariant, RecordError> {
         Err(nested())
     }
 }

@@ -47,7 +47,9 @@ impl Progress {
                 bar.set_position(iteration as u64);
                 bar.set_message(message);
             }
-            None if self.enabled && (iteration % LINE_EVERY == 0 || iteration == self.total) => {
+            None if self.enabled
+                && (iteration.is_multiple_of(LINE_EVERY) || iteration == self.total) =>
+            {
                 let eta = self.started.elapsed().as_secs_f64() / (iteration - self.start) as f64
                     * (self.total - iteration) as f64;
                 eprintln!(
