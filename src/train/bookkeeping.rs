@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
+use serde::Serialize;
 
 use super::TrainConfig;
 use super::checkpoint::{TrainingCheckpoint, save_training_checkpoint};
@@ -43,6 +44,15 @@ impl CheckpointWriter {
         save_training_checkpoint(&self.path, ac, ppo, &state)
             .with_context(|| format!("writing the checkpoint {}", self.path.display()))
     }
+}
+
+/// A metrics row: the base columns, then the stage's.
+#[derive(Serialize)]
+struct StageRow<'a, C> {
+    #[serde(flatten)]
+    base: &'a IterationRow,
+    #[serde(flatten)]
+    stage: &'a C,
 }
 
 pub struct Bookkeeping {
@@ -115,18 +125,24 @@ impl Bookkeeping {
         }
     }
 
-    /// Logs `row`, reports progress, and writes a checkpoint when one is due.
+    /// Logs `row` followed by the stage's `columns`, reports progress, and writes a
+    /// checkpoint when one is due.
     pub fn record(
         &mut self,
         state: &mut RunState,
         row: &IterationRow,
+        columns: &impl Serialize,
         ac: &ActorCritic,
         ppo: &Ppo,
     ) -> anyhow::Result<()> {
         state.policy_steps += self.steps_per_iteration as u64;
         state.last_mean_reward = row.mean_episode_reward;
         state.last_mean_episode_length = row.mean_episode_length;
-        self.metrics.row(row).context("writing metrics.csv")?;
+        let full = StageRow {
+            base: row,
+            stage: columns,
+        };
+        self.metrics.row(&full).context("writing metrics.csv")?;
         let message = format!(
             "{:.0} steps/s | reward {:.3} | episode {:.0} steps | std {:.2}",
             row.steps_per_s, row.mean_episode_reward, row.mean_episode_length, row.action_std

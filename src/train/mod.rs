@@ -11,6 +11,7 @@ mod metrics;
 mod progress;
 mod rollout;
 mod run_state;
+mod stage;
 mod trainer;
 mod update;
 

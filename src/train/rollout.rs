@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use rand_chacha::ChaCha8Rng;
 
+use super::stage::Stage;
 use crate::env::{EpisodeEnd, EpisodeSummary, VecEnv};
 use crate::rl::{
     ActWorkspace, ActorCritic, PolicyOutput, RolloutStorage, StepRecord, StorageError,
@@ -76,6 +77,8 @@ pub struct Rollout {
     /// The observations the policy acted on, `[envs, obs]` and `[envs, critic_obs]`.
     obs: Vec<f32>,
     critic_obs: Vec<f32>,
+    /// The rewards stored for a step, `[envs]`: the env's plus the stage's.
+    rewards: Vec<f32>,
 }
 
 impl Rollout {
@@ -94,15 +97,18 @@ impl Rollout {
             out: PolicyOutput::default(),
             obs: vec![0.0; n * obs],
             critic_obs: vec![0.0; n * critic],
+            rewards: vec![0.0; n],
         }
     }
 
     /// Steps every env `steps` times with actions sampled from `rng` and stores the
-    /// transitions. `None` when `stop` was raised mid-rollout: the partial rollout is dropped.
+    /// transitions, rewards shaped by `stage`. `None` when `stop` was raised mid-rollout: the
+    /// partial rollout is dropped.
     pub fn collect(
         &mut self,
         env: &mut VecEnv,
         ac: &ActorCritic,
+        stage: &mut impl Stage,
         rng: &mut ChaCha8Rng,
         stop: &AtomicBool,
     ) -> Result<Option<RolloutSummary>, StorageError> {
@@ -115,6 +121,8 @@ impl Rollout {
             let out = &mut self.out;
             ac.act(&self.obs, Some(&self.critic_obs), rng, &mut self.ws, out);
             env.step(&out.actions);
+            self.rewards.copy_from_slice(&env.buffers.rewards);
+            stage.shape_rewards(env, &mut self.rewards);
             self.storage.add_step(StepRecord {
                 obs: &self.obs,
                 critic_obs: Some(&self.critic_obs),
@@ -123,11 +131,11 @@ impl Rollout {
                 values: &out.values,
                 mu: &out.mu,
                 log_std: &out.log_std,
-                rewards: &env.buffers.rewards,
+                rewards: &self.rewards,
                 dones: &env.buffers.dones,
                 timeouts: &env.buffers.timeouts,
             })?;
-            step_reward_sum += env.buffers.rewards.iter().map(|r| *r as f64).sum::<f64>();
+            step_reward_sum += self.rewards.iter().map(|r| *r as f64).sum::<f64>();
             for episode in &env.finished {
                 finished.add(episode);
             }

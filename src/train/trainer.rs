@@ -2,6 +2,7 @@
 //!
 //! Each part lives in its own file: collection in [`super::rollout`], the update in
 //! [`super::update`], the metrics row, progress and checkpoints in [`super::bookkeeping`].
+//! A stage's own rewards, update and columns plug in through [`super::stage::Stage`].
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,6 +20,7 @@ use super::metrics::{Continued, MetricsCsv};
 use super::progress::Progress;
 use super::rollout::Rollout;
 use super::run_state::RunState;
+use super::stage::{PlainPpo, Stage};
 use super::update::Learner;
 use crate::atomic_write::remove_stale_temp_files;
 use crate::env::VecEnv;
@@ -69,7 +71,7 @@ pub fn train(
         .num_threads(threads)
         .build()
         .context("starting the worker threads")?;
-    pool.install(|| run(cfg, out_dir, opts, stop))
+    pool.install(|| run(cfg, out_dir, opts, stop, &mut PlainPpo))
 }
 
 /// The random stream of iteration `iteration` (0-based): a resumed run samples exactly as an
@@ -78,11 +80,13 @@ fn iteration_rng(seed: u64, iteration: usize) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ iteration as u64)
 }
 
+/// The loop of every stage: collect, update (PPO, then the stage's), bookkeeping.
 fn run(
     cfg: &TrainConfig,
     out_dir: &Path,
     opts: &RunOptions,
     stop: &AtomicBool,
+    stage: &mut impl Stage,
 ) -> anyhow::Result<TrainOutcome> {
     let mut env = build_env(cfg)?;
     let mut ac = ActorCritic::new(
@@ -99,7 +103,9 @@ fn run(
         0
     };
     write_config(cfg, out_dir)?;
-    let metrics = open_metrics(out_dir, &env, opts.resume.then_some(start_iteration))?;
+    let mut columns = IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
+    columns.extend(stage.column_names(&env));
+    let metrics = open_metrics(out_dir, columns, opts.resume.then_some(start_iteration))?;
     let mut rollout = Rollout::new(&env, cfg.ppo.num_steps_per_env);
     let mut learner = Learner::new(&env);
     let progress = Progress::new(opts.progress, cfg.iterations, start_iteration);
@@ -113,7 +119,7 @@ fn run(
         }
         let mut rng = iteration_rng(cfg.seed, state.iteration);
         let collected = rollout
-            .collect(&mut env, &ac, &mut rng, stop)
+            .collect(&mut env, &ac, stage, &mut rng, stop)
             .context("rollout storage")?;
         let Some(collected) = collected else {
             // Interrupted mid-rollout: the partial rollout is dropped, the state is the last
@@ -124,9 +130,10 @@ fn run(
         let learned = learner
             .update(&env, &mut ac, &mut ppo, &mut rollout.storage, &mut rng)
             .context("computing returns")?;
+        let stage_columns = stage.after_update(&env, &ac, &mut rng)?;
         state.iteration += 1;
         let row = books.row(&state, &collected, &learned);
-        books.record(&mut state, &row, &ac, &ppo)?;
+        books.record(&mut state, &row, &stage_columns, &ac, &ppo)?;
     }
     books.progress.finish();
     books.checkpoints.save(&ac, &ppo, state.iteration)?;
@@ -182,14 +189,13 @@ fn resume_from_checkpoint(
     Ok(state.iteration)
 }
 
-/// `metrics.csv` for this env's columns: fresh, or on resume cut back to `resume_after`.
+/// `metrics.csv` with `columns`: fresh, or on resume cut back to `resume_after`.
 fn open_metrics(
     out_dir: &Path,
-    env: &VecEnv,
+    columns: Vec<String>,
     resume_after: Option<usize>,
 ) -> anyhow::Result<MetricsCsv> {
     let path = out_dir.join(METRICS_FILE);
-    let columns = IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
     let Some(iteration) = resume_after else {
         return MetricsCsv::create(&path, columns).context("starting metrics.csv");
     };
