@@ -462,3 +462,47 @@ fn train_resume_record_play_eval_end_to_end() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_checkpoint_refuses_another_robot_naming_both() {
+    let out = gaitforge(&[
+        "play",
+        "--policy",
+        "policies/hexapod_stage1",
+        "--robot",
+        "go1",
+        "--seconds",
+        "0.1",
+        "--out",
+        std::env::temp_dir()
+            .join("gaitforge-never.mcap")
+            .to_str()
+            .unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("trained on robot `hexapod`") && stderr.contains("not on `go1`"),
+        "{stderr}"
+    );
+    // Naming the robot it was trained on is fine.
+    let ok = gaitforge(&[
+        "play",
+        "--policy",
+        "policies/hexapod_stage1",
+        "--robot",
+        "hexapod",
+        "--seconds",
+        "0.1",
+        "--out",
+        std::env::temp_dir()
+            .join("gaitforge-robot-ok.mcap")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+}

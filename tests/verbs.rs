@@ -3,7 +3,7 @@
 
 use clap::Parser;
 use gaitforge::cli::eval::{self, gait};
-use gaitforge::cli::{builtin_policy, play, record};
+use gaitforge::cli::{play, record};
 use gaitforge::log::{ROLLOUT_TOPICS, read_experience, read_mcap};
 
 fn scratch(name: &str) -> std::path::PathBuf {
@@ -39,9 +39,7 @@ fn record_writes_a_dataset_that_loads() {
     else {
         unreachable!()
     };
-    let source = builtin_policy(&args.source.policy, &args.source.robot)
-        .unwrap()
-        .unwrap();
+    let source = args.source.load().unwrap();
     let o = record::execute(&args, source).unwrap();
     assert_eq!((o.frames, o.amp_dim, o.resets), (480, 42, 0));
     assert!((o.seconds - 9.6).abs() < 1e-9);
@@ -73,9 +71,7 @@ fn play_takes_a_negative_command_and_a_terrain() {
         unreachable!()
     };
     assert_eq!(args.command, [-0.3, 0.0, 0.2]);
-    let source = builtin_policy(&args.source.policy, &args.source.robot)
-        .unwrap()
-        .unwrap();
+    let source = args.source.load().unwrap();
     let o = play::execute(&args, source).unwrap();
     assert_eq!(o.steps, 25);
     assert_eq!(o.robot, "go1");
@@ -104,9 +100,7 @@ fn eval_gait_writes_figures_and_json() {
         unreachable!()
     };
     let eval::EvalCommand::Gait(args) = cmd;
-    let source = builtin_policy(&args.source.policy, &args.source.robot)
-        .unwrap()
-        .unwrap();
+    let source = args.source.load().unwrap();
     let o = gait::execute(&args, source).unwrap();
     for png in [&o.gait_png, &o.velocity_png] {
         let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png).unwrap()));

@@ -2,7 +2,10 @@
 
 use clap::Args;
 
-use super::policy_source::{PolicySource, builtin_policy};
+use super::policy_source::{PolicySource, builtin_policy, checkpoint_source};
+
+/// The robot a built-in policy drives when `--robot` is not given.
+pub const DEFAULT_ROBOT: &str = "hexapod";
 
 /// The most worker threads a verb accepts.
 pub const MAX_THREADS: u64 = 1024;
@@ -14,19 +17,21 @@ pub struct PolicyArgs {
     /// (open-loop march in place).
     #[arg(long, value_name = "CKPT")]
     pub policy: String,
-    /// Robot (name or TOML) for a built-in policy; a checkpoint knows its robot.
-    #[arg(long, default_value = "hexapod")]
-    pub robot: String,
+    /// Robot (name or TOML) for a built-in policy (default: hexapod); a checkpoint knows its
+    /// robot and refuses another.
+    #[arg(long)]
+    pub robot: Option<String>,
 }
 
 impl PolicyArgs {
     /// A built-in controller by its name, else the checkpoint file or run folder `--policy`
     /// names.
     pub fn load(&self) -> anyhow::Result<PolicySource> {
-        if let Some(source) = builtin_policy(&self.policy, &self.robot)? {
+        let robot = self.robot.as_deref().unwrap_or(DEFAULT_ROBOT);
+        if let Some(source) = builtin_policy(&self.policy, robot)? {
             return Ok(source);
         }
-        crate::train::checkpoint_policy_source(std::path::Path::new(&self.policy))
+        checkpoint_source(std::path::Path::new(&self.policy), self.robot.as_deref())
     }
 }
 

@@ -12,6 +12,6 @@ pub mod robots;
 pub mod terrain;
 pub mod train;
 
-pub use args::{JsonArg, MAX_THREADS, PolicyArgs, ThreadsArg};
+pub use args::{DEFAULT_ROBOT, JsonArg, MAX_THREADS, PolicyArgs, ThreadsArg};
 pub use command::{Cli, Command, run};
-pub use policy_source::{BUILTIN_POLICIES, PolicySource, builtin_policy};
+pub use policy_source::{BUILTIN_POLICIES, PolicySource, builtin_policy, checkpoint_source};

@@ -2,12 +2,12 @@
 //! was trained for. `--policy zero` and `--policy march` name the built-ins, which need no
 //! checkpoint.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
 use crate::env::EnvConfig;
-use crate::eval::{MarchPolicy, Policy, ZeroPolicy};
+use crate::eval::{CheckpointPolicy, MarchPolicy, Policy, ZeroPolicy};
 use crate::robot::{Robot, find_robot_config};
 
 /// A policy ready to drive, with what it was trained for.
@@ -54,6 +54,33 @@ pub fn builtin_policy(name: &str, robot: &str) -> anyhow::Result<Option<PolicySo
         env,
         name: name.into(),
     }))
+}
+
+/// A checkpoint file or run folder as a [`PolicySource`], driving the robot it was trained on.
+/// `robot`, when the user named one, must be that robot.
+pub fn checkpoint_source(path: &Path, robot: Option<&str>) -> anyhow::Result<PolicySource> {
+    let policy = CheckpointPolicy::load(path)?;
+    let trained = policy.config().robot.clone();
+    let robot_config = find_robot_config(&trained)
+        .with_context(|| format!("{}: the robot it was trained on", policy.file().display()))?;
+    if let Some(asked) = robot {
+        let asked_config = find_robot_config(asked)?;
+        let same = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        anyhow::ensure!(
+            same(&asked_config) == same(&robot_config),
+            "{} was trained on robot `{trained}` ({}), not on `{asked}` ({}); leave --robot out \
+             for a checkpoint",
+            policy.file().display(),
+            robot_config.display(),
+            asked_config.display()
+        );
+    }
+    Ok(PolicySource {
+        robot_config,
+        env: policy.config().env.clone(),
+        name: policy.file().display().to_string(),
+        policy: Box::new(policy),
+    })
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! [`crate::env::VecEnv`] (record the experience dataset, play a rollout, evaluate the gait),
 //! the gait metrics, and the figures.
 
+mod checkpoint_policy;
 mod drive;
 mod error;
 mod figures;
@@ -14,6 +15,7 @@ mod policy;
 mod record;
 mod student_policy;
 
+pub use checkpoint_policy::{CheckpointPolicy, CheckpointPolicyError, checkpoint_file};
 pub use drive::{Driver, StepOutcome, evaluation_config};
 pub use error::EvalError;
 pub use figures::{gait_diagram_png, velocity_tracking_png};

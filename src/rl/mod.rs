@@ -10,7 +10,7 @@ pub mod ppo_loss;
 pub mod storage;
 pub mod student;
 
-pub use actor_critic::{ActWorkspace, ActorCritic, PolicyOutput};
+pub use actor_critic::{AcTape, ActWorkspace, ActorCritic, PolicyOutput};
 pub use config::{ActorCriticConfig, EncodersConfig, LrSchedule, ObsSlice, PpoConfig};
 pub use gae::{compute_gae, normalize_advantages};
 pub use ppo::{Ppo, UpdateStats};
