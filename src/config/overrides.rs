@@ -2,6 +2,8 @@ use std::path::{Path, PathBuf};
 
 use serde::de::DeserializeOwned;
 
+use super::{InvalidValue, Validate};
+
 /// Errors from reading a config file or applying an override.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -16,12 +18,31 @@ pub enum ConfigError {
     Parse { path: PathBuf, message: String },
     #[error("--set {text:?}: {reason}")]
     Override { text: String, reason: String },
+    /// A key parsed but its value is out of range or inconsistent with another key.
+    #[error("{}: key `{key}`: {reason}", path.display())]
+    Invalid {
+        path: PathBuf,
+        key: String,
+        reason: String,
+    },
+}
+
+impl ConfigError {
+    fn invalid(path: PathBuf, e: InvalidValue) -> Self {
+        ConfigError::Invalid {
+            path,
+            key: e.key,
+            reason: e.reason,
+        }
+    }
 }
 
 /// Reads `path` as TOML, applies each `key.path=value` override in order, and deserializes
 /// the result. Values parse as TOML (`3`, `0.5`, `true`, `[1, 2]`, `"text"`); anything that
-/// does not parse is taken as a string. Unknown keys fail in deserialization, naming the key.
-pub fn load_toml_with_overrides<T: DeserializeOwned>(
+/// does not parse is taken as a string. Unknown keys fail in deserialization, naming the key;
+/// then every value is validated ([`Validate`]), so a bad value fails here, naming the file
+/// and the dotted key, before anything is built from the config.
+pub fn load_toml_with_overrides<T: DeserializeOwned + Validate>(
     path: &Path,
     overrides: &[String],
 ) -> Result<T, ConfigError> {
@@ -41,15 +62,19 @@ pub fn load_toml_with_overrides<T: DeserializeOwned>(
     } else {
         PathBuf::from(format!("{} (with --set overrides)", path.display()))
     };
-    T::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
+    let config = T::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
         path: label,
         message: e.to_string(),
-    })
+    })?;
+    config
+        .validate()
+        .map_err(|e| ConfigError::invalid(path.to_path_buf(), e))?;
+    Ok(config)
 }
 
 /// `base` with `key.path=value` overrides applied (for configs built in code, not read from
-/// a file). `what` names the config in errors.
-pub fn with_overrides<T: serde::Serialize + DeserializeOwned>(
+/// a file), validated. `what` names the config in errors.
+pub fn with_overrides<T: serde::Serialize + DeserializeOwned + Validate>(
     base: &T,
     overrides: &[String],
     what: &str,
@@ -61,10 +86,14 @@ pub fn with_overrides<T: serde::Serialize + DeserializeOwned>(
     for o in overrides {
         apply_override(&mut table, o)?;
     }
-    T::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
+    let config = T::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
         path: PathBuf::from(what),
         message: e.to_string(),
-    })
+    })?;
+    config
+        .validate()
+        .map_err(|e| ConfigError::invalid(PathBuf::from(what), e))?;
+    Ok(config)
 }
 
 /// Sets `a.b.c=value` in `table`, creating intermediate tables.
@@ -124,6 +153,13 @@ mod tests {
         on: bool,
     }
 
+    impl Validate for Outer {
+        fn validate(&self) -> Result<(), InvalidValue> {
+            crate::config::check::positive("rate", self.inner.rate)
+                .map_err(|e| e.within("inner"))
+        }
+    }
+
     fn write(text: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("gaitforge-config-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -167,5 +203,19 @@ mod tests {
         assert!(err.contains("typo"), "{err}");
         let err = load_toml_with_overrides::<Outer>(&path, &["novalue".into()]).unwrap_err();
         assert!(matches!(err, ConfigError::Override { .. }));
+    }
+
+    #[test]
+    fn values_are_validated_after_the_overrides() {
+        let path = write("name = \"a\"\n[inner]\nrate = 1.5\nsizes = []\non = false\n");
+        let err = load_toml_with_overrides::<Outer>(&path, &["inner.rate=-2".into()])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            format!("{}: key `inner.rate`: -2 must be positive", path.display())
+        );
+        let base: Outer = load_toml_with_overrides(&path, &[]).unwrap();
+        assert_eq!(base.inner.rate, 1.5);
     }
 }

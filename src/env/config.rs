@@ -1,21 +1,31 @@
 use serde::{Deserialize, Serialize};
 
+use crate::config::{InvalidValue, Validate, check};
+
+/// The most envs a config may ask for.
+pub const MAX_ENVS: usize = 100_000;
+/// The most physics substeps per policy step.
+pub const MAX_DECIMATION: usize = 100;
+/// The most randomized model copies.
+pub const MAX_MODEL_POOL: usize = 1024;
+
 /// The environment's settings. Every key has a default (legged_gym's or the paper's); a TOML
 /// table `[env]` in a training config overrides any subset, and unknown keys are errors.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Number of parallel envs.
+    /// Number of parallel envs, 1 to 100000.
     pub num_envs: usize,
-    /// Physics substeps per policy step (sim dt 0.005 s x 4 = 50 Hz policy).
+    /// Physics substeps per policy step (sim dt 0.005 s x 4 = 50 Hz policy), 1 to 100.
     pub decimation: usize,
-    /// Episode length, s; reaching it is a timeout (bootstrapped), not a failure.
+    /// Episode length, s (positive); reaching it is a timeout (bootstrapped), not a failure.
     pub episode_length_s: f64,
     /// Seed of every per-env random stream.
     pub seed: u64,
-    /// Which observation blocks the actor sees, in order (see [`super::ObsBlock`]).
+    /// Which observation blocks the actor sees, in order (see [`super::ObsBlock`]); at least
+    /// one.
     pub actor_obs: Vec<super::ObsBlock>,
-    /// Which observation blocks the critic sees, in order.
+    /// Which observation blocks the critic sees, in order; at least one.
     pub critic_obs: Vec<super::ObsBlock>,
     pub obs: ObsConfig,
     pub commands: CommandConfig,
@@ -23,7 +33,7 @@ pub struct EnvConfig {
     pub gait: GaitRewardConfig,
     pub randomization: RandomizationConfig,
     pub termination: TerminationConfig,
-    /// Actions are clipped to +-this before scaling.
+    /// Actions are clipped to +-this before scaling; positive.
     pub clip_actions: f64,
 }
 
@@ -48,7 +58,8 @@ impl Default for EnvConfig {
     }
 }
 
-/// Observation scales and noise (legged_gym's defaults).
+/// Observation scales and noise (legged_gym's defaults). Scales and the clip are positive;
+/// noise amplitudes and the level are not negative.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObsConfig {
@@ -98,7 +109,7 @@ impl Default for ObsConfig {
     }
 }
 
-/// Velocity commands (legged_gym's heading mode).
+/// Velocity commands (legged_gym's heading mode). Each range is `[min, max]` with min <= max.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct CommandConfig {
@@ -112,9 +123,10 @@ pub struct CommandConfig {
     pub heading: [f64; 2],
     /// Derive the yaw rate from a heading target: clip(0.5 * heading error, +-1).
     pub heading_command: bool,
-    /// Commands are resampled every this many seconds.
+    /// Commands are resampled every this many seconds; positive.
     pub resampling_time_s: f64,
-    /// xy commands with a norm below this are zeroed (standing still is a command too).
+    /// xy commands with a norm below this are zeroed (standing still is a command too); not
+    /// negative.
     pub zero_below: f64,
 }
 
@@ -135,7 +147,7 @@ impl Default for CommandConfig {
 /// Reward scales; each term is multiplied by its scale and by the policy dt. Zero disables a
 /// term (it is then not computed). Penalties have negative scales. Defaults: the paper's table;
 /// where the table prints a norm, the term is legged_gym's squared form, whose scales the
-/// table uses.
+/// table uses. Every scale is a finite number.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RewardScales {
@@ -176,7 +188,7 @@ pub struct RewardScales {
     pub swing_height: f64,
     /// Stage 2: scale of the discriminator's style reward, added by the learner.
     pub style: f64,
-    /// Width of the tracking kernels.
+    /// Width of the tracking kernels; positive.
     pub tracking_sigma: f64,
     /// Clip the summed reward at zero (legged_gym's `only_positive_rewards`).
     pub only_positive: bool,
@@ -216,19 +228,20 @@ pub struct GaitRewardConfig {
     /// Smoothing of the desired-contact square wave (std of the normal CDF, cycles). Walk These
     /// Ways' 0.07 is the default; the stage-1 configs use 0.02, because feet stand only where the
     /// desired contact is near 1 and a wide smoothing shortens the learned stance.
-    /// policies/hexapod_stage1/README.md has the numbers.
+    /// policies/hexapod_stage1/README.md has the numbers. Positive.
     pub kappa: f64,
-    /// Force kernel width, N^2.
+    /// Force kernel width, N^2; positive.
     pub sigma_force: f64,
-    /// Foot-velocity kernel width, (m/s)^2.
+    /// Foot-velocity kernel width, (m/s)^2; positive.
     pub sigma_velocity: f64,
-    /// Peak swing height above the foot radius, m.
+    /// Peak swing height above the foot radius, m; not negative.
     pub swing_height: f64,
-    /// Joint velocity limit for the dof_vel_limits term, rad/s.
+    /// Joint velocity limit for the dof_vel_limits term, rad/s; positive.
     pub joint_velocity_limit: f64,
-    /// Fraction of the torque limit above which torque_limits penalizes.
+    /// Fraction of the torque limit above which torque_limits penalizes, in (0, 1].
     pub soft_torque_limit: f64,
-    /// Foot force above which feet_contact_forces penalizes, N; 0 = the robot's weight.
+    /// Foot force above which feet_contact_forces penalizes, N; 0 = the robot's weight; not
+    /// negative.
     pub max_contact_force: f64,
 }
 
@@ -246,15 +259,16 @@ impl Default for GaitRewardConfig {
     }
 }
 
-/// Domain randomization (the paper's table), resampled per env at reset.
+/// Domain randomization (the paper's table), resampled per env at reset. Ranges are
+/// `[min, max]` with min <= max; multipliers, friction, offsets and velocities are not negative.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RandomizationConfig {
     /// Master switch.
     pub enabled: bool,
-    /// Link mass multiplier range.
+    /// Link mass multiplier range; its minimum is positive.
     pub link_mass: [f64; 2],
-    /// Payload added to the base, kg.
+    /// Payload added to the base, kg (negative: mass taken off).
     pub payload_mass: [f64; 2],
     /// Payload position offset from the base centre of mass, m, per axis.
     pub payload_offset: f64,
@@ -275,7 +289,7 @@ pub struct RandomizationConfig {
     /// Largest kick per axis, m/s.
     pub max_push_vel: f64,
     /// Randomized model copies (masses, payload, friction live in the model): envs draw one at
-    /// every reset. More copies, more variety, more memory.
+    /// every reset. More copies, more variety, more memory. 1 to 1024.
     pub model_pool: usize,
 }
 
@@ -303,11 +317,11 @@ impl Default for RandomizationConfig {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct TerminationConfig {
-    /// Roll or pitch beyond this ends the episode, rad.
+    /// Roll or pitch beyond this ends the episode, rad; positive.
     pub max_tilt: f64,
     /// End the episode when a termination body touches the ground.
     pub on_base_contact: bool,
-    /// Joint or base speeds beyond this count as a physics blow-up (reset, counted).
+    /// Joint or base speeds beyond this count as a physics blow-up (reset, counted); positive.
     pub max_speed: f64,
 }
 
@@ -318,5 +332,141 @@ impl Default for TerminationConfig {
             on_base_contact: true,
             max_speed: 1.0e3,
         }
+    }
+}
+
+impl Validate for EnvConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::count("num_envs", self.num_envs, 1..=MAX_ENVS)?;
+        check::count("decimation", self.decimation, 1..=MAX_DECIMATION)?;
+        check::positive("episode_length_s", self.episode_length_s)?;
+        for (key, blocks) in [("actor_obs", &self.actor_obs), ("critic_obs", &self.critic_obs)] {
+            if blocks.is_empty() {
+                return Err(InvalidValue::new(key, "lists no observation block"));
+            }
+        }
+        check::positive("clip_actions", self.clip_actions)?;
+        self.obs.validate_within("obs")?;
+        self.commands.validate_within("commands")?;
+        self.rewards.validate_within("rewards")?;
+        self.gait.validate_within("gait")?;
+        self.randomization.validate_within("randomization")?;
+        self.termination.validate_within("termination")
+    }
+}
+
+impl Validate for ObsConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        for (key, scale) in [
+            ("lin_vel_scale", self.lin_vel_scale),
+            ("ang_vel_scale", self.ang_vel_scale),
+            ("dof_pos_scale", self.dof_pos_scale),
+            ("dof_vel_scale", self.dof_vel_scale),
+            ("height_scale", self.height_scale),
+            ("clip", self.clip),
+        ] {
+            check::positive(key, scale)?;
+        }
+        for (key, amplitude) in [
+            ("noise_level", self.noise_level),
+            ("noise_lin_vel", self.noise_lin_vel),
+            ("noise_ang_vel", self.noise_ang_vel),
+            ("noise_gravity", self.noise_gravity),
+            ("noise_dof_pos", self.noise_dof_pos),
+            ("noise_dof_vel", self.noise_dof_vel),
+            ("noise_height", self.noise_height),
+        ] {
+            check::non_negative(key, amplitude)?;
+        }
+        Ok(())
+    }
+}
+
+impl Validate for CommandConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        for (key, range) in [
+            ("lin_vel_x", self.lin_vel_x),
+            ("lin_vel_y", self.lin_vel_y),
+            ("ang_vel_yaw", self.ang_vel_yaw),
+            ("heading", self.heading),
+        ] {
+            check::ordered_pair(key, range)?;
+        }
+        check::positive("resampling_time_s", self.resampling_time_s)?;
+        check::non_negative("zero_below", self.zero_below)
+    }
+}
+
+impl Validate for RewardScales {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        for (key, scale) in [
+            ("tracking_lin_vel", self.tracking_lin_vel),
+            ("tracking_ang_vel", self.tracking_ang_vel),
+            ("lin_vel_z", self.lin_vel_z),
+            ("ang_vel_xy", self.ang_vel_xy),
+            ("base_height", self.base_height),
+            ("torques", self.torques),
+            ("dof_acc", self.dof_acc),
+            ("action_rate", self.action_rate),
+            ("collision", self.collision),
+            ("torque_limits", self.torque_limits),
+            ("dof_vel_limits", self.dof_vel_limits),
+            ("feet_contact_forces", self.feet_contact_forces),
+            ("swing_force_tracking", self.swing_force_tracking),
+            ("stance_force_tracking", self.stance_force_tracking),
+            ("stance_velocity_tracking", self.stance_velocity_tracking),
+            ("raibert_footswing", self.raibert_footswing),
+            ("swing_height", self.swing_height),
+            ("style", self.style),
+        ] {
+            check::finite(key, scale)?;
+        }
+        check::positive("tracking_sigma", self.tracking_sigma)
+    }
+}
+
+impl Validate for GaitRewardConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::positive("kappa", self.kappa)?;
+        check::positive("sigma_force", self.sigma_force)?;
+        check::positive("sigma_velocity", self.sigma_velocity)?;
+        check::non_negative("swing_height", self.swing_height)?;
+        check::positive("joint_velocity_limit", self.joint_velocity_limit)?;
+        check::positive("soft_torque_limit", self.soft_torque_limit)?;
+        check::in_range("soft_torque_limit", self.soft_torque_limit, 0.0..=1.0)?;
+        check::non_negative("max_contact_force", self.max_contact_force)
+    }
+}
+
+impl Validate for RandomizationConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        for (key, range) in [
+            ("link_mass", self.link_mass),
+            ("friction", self.friction),
+            ("motor_strength", self.motor_strength),
+            ("kp", self.kp),
+            ("kd", self.kd),
+        ] {
+            check::pair_in(key, range, 0.0..=f64::INFINITY)?;
+        }
+        check::positive("link_mass", self.link_mass[0])?;
+        check::ordered_pair("payload_mass", self.payload_mass)?;
+        check::ordered_pair("initial_joint_pos", self.initial_joint_pos)?;
+        for (key, value) in [
+            ("payload_offset", self.payload_offset),
+            ("initial_base_vel", self.initial_base_vel),
+            ("push_interval_s", self.push_interval_s),
+            ("max_push_vel", self.max_push_vel),
+        ] {
+            check::non_negative(key, value)?;
+        }
+        check::count("model_pool", self.model_pool, 1..=MAX_MODEL_POOL)
+    }
+}
+
+impl Validate for TerminationConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::positive("max_tilt", self.max_tilt)?;
+        check::positive("max_speed", self.max_speed)
     }
 }

@@ -134,8 +134,9 @@ pub enum EnvError {
         #[source]
         source: std::io::Error,
     },
-    #[error("env config: key `{key}`: {reason}")]
-    Invalid { key: &'static str, reason: String },
+    /// A value of the env config out of range (see [`EnvConfig`]'s `validate`).
+    #[error("env config: {0}")]
+    Invalid(#[from] crate::config::InvalidValue),
     #[error("cannot start {threads} worker threads: {reason}")]
     Threads { threads: usize, reason: String },
 }
@@ -540,27 +541,8 @@ fn nominal_foot_xy(robot: &Robot) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The config loader's check, repeated for an `EnvConfig` built in code.
 fn validate(cfg: &EnvConfig) -> Result<(), EnvError> {
-    let bad = |key, reason: &str| {
-        Err(EnvError::Invalid {
-            key,
-            reason: reason.into(),
-        })
-    };
-    if cfg.num_envs == 0 {
-        return bad("num_envs", "must be at least 1");
-    }
-    if cfg.decimation == 0 {
-        return bad("decimation", "must be at least 1");
-    }
-    if !(cfg.episode_length_s.is_finite() && cfg.episode_length_s > 0.0) {
-        return bad("episode_length_s", "must be positive");
-    }
-    if cfg.actor_obs.is_empty() {
-        return bad("actor_obs", "lists no observation block");
-    }
-    if cfg.critic_obs.is_empty() {
-        return bad("critic_obs", "lists no observation block");
-    }
-    Ok(())
+    use crate::config::Validate;
+    Ok(cfg.validate()?)
 }

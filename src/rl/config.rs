@@ -3,7 +3,15 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::{InvalidValue, Validate, check};
 use crate::nn::{Activation, AdamConfig};
+
+/// The widest hidden layer a config may ask for.
+pub const MAX_WIDTH: usize = 16_384;
+/// The most gradient shards per minibatch a config may ask for.
+pub const MAX_GRAD_SHARDS: usize = 4096;
+/// The largest tile (samples or sequences run through a network at once) a config may ask for.
+pub const MAX_TILE: usize = 65_536;
 
 /// Learning-rate schedule.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -21,47 +29,49 @@ pub enum LrSchedule {
 #[serde(deny_unknown_fields, default)]
 pub struct PpoConfig {
     /// Clip range epsilon of the probability ratio (and of the value change when the value loss
-    /// is clipped).
+    /// is clipped); positive.
     pub clip_param: f32,
-    /// Discount factor gamma.
+    /// Discount factor gamma, in [0, 1].
     pub gamma: f32,
-    /// GAE lambda.
+    /// GAE lambda, in [0, 1].
     pub lam: f32,
-    /// Initial (and, with the fixed schedule, constant) Adam learning rate.
+    /// Initial (and, with the fixed schedule, constant) Adam learning rate; positive.
     pub learning_rate: f32,
     /// Learning-rate schedule.
     pub schedule: LrSchedule,
-    /// Target KL divergence of the adaptive schedule.
+    /// Target KL divergence of the adaptive schedule; positive when the schedule is adaptive.
     pub desired_kl: f32,
-    /// Lower bound of the adaptive learning rate.
+    /// Lower bound of the adaptive learning rate; positive, at most `lr_max`.
     pub lr_min: f32,
     /// Upper bound of the adaptive learning rate.
     pub lr_max: f32,
-    /// Multiplicative step of the adaptive learning rate.
+    /// Multiplicative step of the adaptive learning rate; above 1.
     pub lr_factor: f32,
-    /// Passes over the rollout per update.
+    /// Passes over the rollout per update; at least 1.
     pub num_learning_epochs: usize,
-    /// Minibatches per pass.
+    /// Minibatches per pass: 1 to the rollout size (`env.num_envs` x `num_steps_per_env`).
+    /// Each minibatch has rollout / this samples (rounded down); the remainder of the shuffled
+    /// rollout sits out that pass.
     pub num_mini_batches: usize,
-    /// Environment steps per env per rollout.
+    /// Environment steps per env per rollout; at least 1.
     pub num_steps_per_env: usize,
-    /// Weight of the value loss.
+    /// Weight of the value loss; not negative.
     pub value_loss_coef: f32,
     /// Clip the value loss (max of the clipped and unclipped squared errors).
     pub use_clipped_value_loss: bool,
-    /// Weight of the entropy bonus.
+    /// Weight of the entropy bonus; not negative.
     pub entropy_coef: f32,
-    /// Global gradient-norm clip.
+    /// Global gradient-norm clip; positive.
     pub max_grad_norm: f32,
     /// Normalize advantages over the whole rollout (mean 0, std 1).
     pub normalize_advantage: bool,
     /// Adam moments and epsilon.
     pub adam: AdamConfig,
     /// Fixed number of gradient shards per minibatch (the unit of parallel work; results are
-    /// identical for any thread count because shard gradients are summed in order).
+    /// identical for any thread count because shard gradients are summed in order); 1 to 4096.
     pub grad_shards: usize,
     /// Samples per tile: each shard runs forward and backward on tiles of this many samples,
-    /// sized so a tile's activations stay in L2 cache.
+    /// sized so a tile's activations stay in L2 cache; 1 to 65536.
     pub tile: usize,
 }
 
@@ -92,13 +102,73 @@ impl Default for PpoConfig {
     }
 }
 
+impl PpoConfig {
+    /// Checks `num_mini_batches` against the rollout of `num_envs` envs: every minibatch must
+    /// hold at least one sample.
+    pub fn validate_rollout(&self, num_envs: usize) -> Result<(), InvalidValue> {
+        let rollout = num_envs.saturating_mul(self.num_steps_per_env);
+        check::count("num_mini_batches", self.num_mini_batches, 1..=rollout).map_err(|e| {
+            e.hint(format_args!(
+                "the rollout has env.num_envs x ppo.num_steps_per_env = {num_envs} x {} = \
+                 {rollout} samples",
+                self.num_steps_per_env
+            ))
+        })
+    }
+}
+
+impl Validate for PpoConfig {
+    /// Checks every key on its own; [`PpoConfig::validate_rollout`] checks the minibatches
+    /// against the env count.
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::positive("clip_param", self.clip_param)?;
+        check::in_range("gamma", self.gamma, 0.0..=1.0)?;
+        check::in_range("lam", self.lam, 0.0..=1.0)?;
+        check::positive("learning_rate", self.learning_rate)?;
+        if self.schedule == LrSchedule::Adaptive {
+            let adaptive = |e: InvalidValue| e.hint("schedule = \"adaptive\"");
+            check::positive("desired_kl", self.desired_kl).map_err(adaptive)?;
+            check::positive("lr_min", self.lr_min).map_err(adaptive)?;
+            check::positive("lr_max", self.lr_max).map_err(adaptive)?;
+            check::ordered_pair("lr_max", [self.lr_min, self.lr_max])
+                .map_err(|e| e.hint("[lr_min, lr_max]"))?;
+            check::finite("lr_factor", self.lr_factor)?;
+            if self.lr_factor <= 1.0 {
+                return Err(InvalidValue::new(
+                    "lr_factor",
+                    format!("{} must be above 1", self.lr_factor),
+                ));
+            }
+        }
+        check::count("num_learning_epochs", self.num_learning_epochs, 1..=usize::MAX)?;
+        check::count("num_mini_batches", self.num_mini_batches, 1..=usize::MAX)?;
+        check::count("num_steps_per_env", self.num_steps_per_env, 1..=usize::MAX)?;
+        check::non_negative("value_loss_coef", self.value_loss_coef)?;
+        check::non_negative("entropy_coef", self.entropy_coef)?;
+        check::positive("max_grad_norm", self.max_grad_norm)?;
+        self.adam.validate_within("adam")?;
+        check::count("grad_shards", self.grad_shards, 1..=MAX_GRAD_SHARDS)?;
+        check::count("tile", self.tile, 1..=MAX_TILE)
+    }
+}
+
+impl Validate for AdamConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("beta1", self.beta1, 0.0..=1.0)?;
+        check::below("beta1", self.beta1, 1.0)?;
+        check::in_range("beta2", self.beta2, 0.0..=1.0)?;
+        check::below("beta2", self.beta2, 1.0)?;
+        check::positive("eps", self.eps)
+    }
+}
+
 /// A contiguous block of observation features.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObsSlice {
     /// First feature.
     pub offset: usize,
-    /// Number of features.
+    /// Number of features; at least 1.
     pub len: usize,
 }
 
@@ -109,16 +179,31 @@ impl ObsSlice {
     }
 }
 
+impl Validate for ObsSlice {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::count("len", self.len, 1..=usize::MAX)?;
+        check::count("offset", self.offset, 0..=usize::MAX - self.len)
+    }
+}
+
 /// One encoder of the stage-2 actor.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EncoderConfig {
     /// The observation features it reads.
     pub input: ObsSlice,
-    /// Hidden widths.
+    /// Hidden widths (at least one layer; widths 1 to 16384).
     pub hidden: Vec<usize>,
-    /// Latent size.
+    /// Latent size; 1 to 16384.
     pub latent: usize,
+}
+
+impl Validate for EncoderConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        self.input.validate_within("input")?;
+        check::widths("hidden", &self.hidden, MAX_WIDTH)?;
+        check::count("latent", self.latent, 1..=MAX_WIDTH)
+    }
 }
 
 /// The paper's stage-2 actor: terrain encoder g_e, privileged encoder g_p, and a low-level
@@ -160,19 +245,29 @@ impl Default for EncodersConfig {
     }
 }
 
+impl Validate for EncodersConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        self.terrain.validate_within("terrain")?;
+        self.privileged.validate_within("privileged")?;
+        self.proprio.validate_within("proprio")
+    }
+}
+
 /// Actor-critic networks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActorCriticConfig {
-    /// Hidden widths of the actor (the low-level net when `encoders` is set).
+    /// Hidden widths of the actor (the low-level net when `encoders` is set); at least one
+    /// layer, widths 1 to 16384.
     pub actor_hidden: Vec<usize>,
-    /// Hidden widths of the critic.
+    /// Hidden widths of the critic; at least one layer, widths 1 to 16384.
     pub critic_hidden: Vec<usize>,
     /// Hidden activation of every MLP.
     pub activation: Activation,
     /// Activation of the actor's output (the paper's stage-2 low-level net uses tanh).
     pub actor_output_activation: Activation,
-    /// Initial standard deviation of the Gaussian policy (a state-independent parameter).
+    /// Initial standard deviation of the Gaussian policy (a state-independent parameter);
+    /// positive.
     pub init_noise_std: f32,
     /// Stage-2 encoders; absent for the stage-1 MLP actor.
     pub encoders: Option<EncodersConfig>,
@@ -191,6 +286,18 @@ impl Default for ActorCriticConfig {
             init_noise_std: 1.0,
             encoders: None,
             seed: 0,
+        }
+    }
+}
+
+impl Validate for ActorCriticConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::widths("actor_hidden", &self.actor_hidden, MAX_WIDTH)?;
+        check::widths("critic_hidden", &self.critic_hidden, MAX_WIDTH)?;
+        check::positive("init_noise_std", self.init_noise_std)?;
+        match &self.encoders {
+            Some(encoders) => encoders.validate_within("encoders"),
+            None => Ok(()),
         }
     }
 }

@@ -2,25 +2,34 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::{InvalidValue, Validate, check};
 use crate::env::EnvConfig;
 use crate::rl::{ActorCriticConfig, PpoConfig};
+use crate::robot::robot_config_path;
+use crate::terrain::TerrainConfig;
+
+/// The most worker threads a config may ask for.
+pub const MAX_THREADS: usize = 1024;
 
 /// A training run: robot, terrain, iterations, and the env, PPO and network settings. Every key
 /// has a default; `configs/hexapod_stage1.toml` documents each one.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
-    /// Robot config (TOML) path or built-in name.
+    /// Robot config (TOML) path or built-in name; must name an existing file or robot.
     pub robot: String,
-    /// Terrain preset; empty = the robot's flat floor.
+    /// Terrain preset; empty = the robot's flat floor. The preset is read and validated with
+    /// the config.
     pub terrain: String,
-    /// PPO iterations (each collects `ppo.num_steps_per_env` steps of every env, then updates).
+    /// PPO iterations (each collects `ppo.num_steps_per_env` steps of every env, then updates);
+    /// at least 1.
     pub iterations: usize,
-    /// Worker threads for the envs and the learner (0 = all cores).
+    /// Worker threads for the envs and the learner (0 = all cores; at most 1024).
     pub threads: usize,
     /// Seed of the policy's sampling, the minibatch shuffles and (via `env.seed`) the envs.
     pub seed: u64,
-    /// Write a checkpoint every this many iterations (and at the end).
+    /// Write a checkpoint every this many iterations (and at the end); at least 1. Set it to
+    /// `iterations` for a final checkpoint only.
     pub checkpoint_every: usize,
     /// Start every env at a random point of its first episode (rsl_rl's
     /// `init_at_random_ep_len`), so resets spread over the iterations instead of every env
@@ -52,5 +61,41 @@ impl TrainConfig {
     /// The terrain preset, when one is set.
     pub fn terrain_path(&self) -> Option<PathBuf> {
         (!self.terrain.is_empty()).then(|| PathBuf::from(&self.terrain))
+    }
+}
+
+impl Validate for TrainConfig {
+    /// Checks every key, the sub-tables and the keys that depend on each other; reads the
+    /// terrain preset (and validates it) and checks that the robot config exists, so that a
+    /// run fails here rather than after its folder is made.
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::count("iterations", self.iterations, 1..=usize::MAX)?;
+        check::count("threads", self.threads, 0..=MAX_THREADS).map_err(|e| e.hint("0 uses all cores"))?;
+        check::count("checkpoint_every", self.checkpoint_every, 1..=usize::MAX).map_err(|e| {
+            e.hint(format_args!(
+                "for a final checkpoint only, set it to iterations = {}",
+                self.iterations
+            ))
+        })?;
+        self.env.validate_within("env")?;
+        self.ppo.validate_within("ppo")?;
+        self.policy.validate_within("policy")?;
+        self.ppo
+            .validate_rollout(self.env.num_envs)
+            .map_err(|e| e.within("ppo"))?;
+        if !robot_config_path(&self.robot).is_file() {
+            return Err(InvalidValue::new(
+                "robot",
+                format!(
+                    "{:?} is neither a robot config file nor a built-in robot (see `gaitforge robots`)",
+                    self.robot
+                ),
+            ));
+        }
+        if let Some(preset) = self.terrain_path() {
+            TerrainConfig::from_path(&preset)
+                .map_err(|e| InvalidValue::new("terrain", e.to_string()))?;
+        }
+        Ok(())
     }
 }
