@@ -17,6 +17,15 @@ pub enum CheckpointError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// The file is something else: its first 8 bytes do not give a plausible header length, or
+    /// the header is not a JSON object.
+    #[error("checkpoint {path}: not a safetensors file: {reason}")]
+    NotSafetensors {
+        /// The file.
+        path: PathBuf,
+        /// What gave it away.
+        reason: String,
+    },
     /// The file ends before the header does.
     #[error("checkpoint {path}: truncated: the header needs {needed} bytes, the file has {len}")]
     TruncatedHeader {

@@ -6,7 +6,7 @@
 //! at `""` and the discriminator at `"discriminator."`). Writes are atomic: the file is written
 //! to a temporary name in the same folder, synced, and renamed over the target.
 //! Reads validate the header against the file length first, so a truncated file reports the
-//! tensor it cuts.
+//! tensor it cuts, and a file that is not safetensors at all says so.
 
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
@@ -84,6 +84,9 @@ pub fn save(
     crate::atomic_write::write_atomic(path, &bytes).map_err(io(path, "writing"))
 }
 
+/// The longest header the safetensors format allows (the library's own limit).
+const MAX_HEADER_LEN: u64 = 100_000_000;
+
 /// One tensor's header entry: dtype name and shape.
 struct TensorEntry {
     dtype: String,
@@ -101,6 +104,21 @@ fn validate(path: &Path, bytes: &[u8]) -> Result<BTreeMap<String, TensorEntry>, 
         });
     }
     let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
+    let foreign = |reason: String| CheckpointError::NotSafetensors {
+        path: path.into(),
+        reason,
+    };
+    // A file cut short keeps a sane length and the header's opening brace; anything else
+    // that fails here was never a safetensors file.
+    if n > MAX_HEADER_LEN {
+        return Err(foreign(format!(
+            "its first 8 bytes declare a header of {n} bytes, more than a safetensors header \
+             may have ({MAX_HEADER_LEN})"
+        )));
+    }
+    if bytes.get(8).is_some_and(|&b| b != b'{') {
+        return Err(foreign("the header does not start with `{`".into()));
+    }
     if n.saturating_add(8) > len {
         return Err(CheckpointError::TruncatedHeader {
             path: path.into(),
@@ -112,8 +130,8 @@ fn validate(path: &Path, bytes: &[u8]) -> Result<BTreeMap<String, TensorEntry>, 
         path: path.into(),
         detail,
     };
-    let header: serde_json::Value =
-        serde_json::from_slice(&bytes[8..8 + n as usize]).map_err(|e| bad(e.to_string()))?;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n as usize])
+        .map_err(|e| foreign(format!("the header is not JSON: {e}")))?;
     let obj = header
         .as_object()
         .ok_or_else(|| bad("not a JSON object".into()))?;
@@ -228,4 +246,87 @@ fn read_meta(path: &Path, bytes: &[u8]) -> Result<CheckpointMeta, CheckpointErro
         key: META_KEY.into(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// A valid file: one 2 x 3 f32 tensor `w` (24 data bytes) after the header.
+    fn one_tensor_file() -> Vec<u8> {
+        let values = [1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let view = F32View {
+            shape: &[2, 3],
+            values: &values,
+        };
+        safetensors::serialize([("w", view)], None).unwrap()
+    }
+
+    fn check(bytes: &[u8]) -> Result<BTreeMap<String, TensorEntry>, CheckpointError> {
+        validate(Path::new("x.safetensors"), bytes)
+    }
+
+    #[test]
+    fn other_files_are_not_safetensors_and_cut_files_are_truncated() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let random: Vec<u8> = (0..4096).map(|_| rng.random::<u8>()).collect();
+        let text = b"robot = \"hexapod\"\niterations = 600\n".to_vec();
+        // A plausible length, then a JSON array instead of an object.
+        let mut array = 2u64.to_le_bytes().to_vec();
+        array.extend_from_slice(b"[]");
+        // A plausible length and an opening brace, then no JSON.
+        let mut broken = 5u64.to_le_bytes().to_vec();
+        broken.extend_from_slice(b"{abc}");
+        for (what, bytes) in [
+            ("random", &random),
+            ("text", &text),
+            ("array", &array),
+            ("broken", &broken),
+        ] {
+            let e = check(bytes).err().unwrap();
+            assert!(
+                matches!(e, CheckpointError::NotSafetensors { .. }),
+                "{what}: {e}"
+            );
+            assert!(e.to_string().contains("x.safetensors: not a safetensors file"), "{e}");
+        }
+
+        let good = one_tensor_file();
+        let table = check(&good).unwrap();
+        assert_eq!(table["w"].shape, vec![2, 3]);
+        let header_end = good.len() - 24;
+        for cut in [0, 7, 8, 9, header_end - 1] {
+            let e = check(&good[..cut]).err().unwrap();
+            assert!(
+                matches!(e, CheckpointError::TruncatedHeader { .. }),
+                "cut at {cut}: {e}"
+            );
+        }
+        match check(&good[..good.len() - 4]).err().unwrap() {
+            CheckpointError::TruncatedTensor {
+                name,
+                end,
+                available,
+                ..
+            } => assert_eq!((name.as_str(), end, available), ("w", 24, 20)),
+            other => panic!("expected TruncatedTensor, got {other}"),
+        }
+    }
+
+    #[test]
+    fn load_metadata_of_a_random_file_says_what_it_is() {
+        let dir = std::env::temp_dir().join(format!("gaitforge-notst-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("x.safetensors");
+        std::fs::write(&path, b"not a checkpoint, just some text\n").unwrap();
+        let e = load_metadata(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("not a safetensors file") && !e.contains("truncated"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -1,6 +1,8 @@
 use serde::{Deserialize, Serialize};
 
+use super::{ObsBlock, SCAN_POINTS, SCAN_X, SCAN_Y};
 use crate::config::{InvalidValue, Validate, check};
+use crate::terrain::{HeightScan, ScanConfig};
 
 /// The most envs a config may ask for.
 pub const MAX_ENVS: usize = 100_000;
@@ -23,7 +25,7 @@ pub struct EnvConfig {
     /// Seed of every per-env random stream.
     pub seed: u64,
     /// Which observation blocks the actor sees, in order (see [`super::ObsBlock`]); at least
-    /// one.
+    /// one. A `height_scan` block needs the terrain's `[scan]` to have 187 points.
     pub actor_obs: Vec<super::ObsBlock>,
     /// Which observation blocks the critic sees, in order; at least one.
     pub critic_obs: Vec<super::ObsBlock>,
@@ -352,6 +354,29 @@ impl Validate for EnvConfig {
         self.gait.validate_within("gait")?;
         self.randomization.validate_within("randomization")?;
         self.termination.validate_within("termination")
+    }
+}
+
+impl EnvConfig {
+    /// Checks the observation blocks against the terrain's height scan: a `height_scan` block
+    /// holds exactly [`SCAN_POINTS`] values, so the scan grid must have that many points.
+    pub fn validate_scan(&self, scan: &ScanConfig) -> Result<(), InvalidValue> {
+        let points = HeightScan::new(scan).len();
+        if points == SCAN_POINTS {
+            return Ok(());
+        }
+        for (key, blocks) in [("actor_obs", &self.actor_obs), ("critic_obs", &self.critic_obs)] {
+            if blocks.contains(&ObsBlock::HeightScan) {
+                return Err(InvalidValue::new(
+                    key,
+                    format!(
+                        "its height_scan block needs a scan of {SCAN_POINTS} points \
+                         ({SCAN_X} x {SCAN_Y}), the terrain's [scan] has {points}"
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 

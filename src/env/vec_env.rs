@@ -184,6 +184,7 @@ impl VecEnv {
                 )
             }
         };
+        cfg.validate_scan(&scan_cfg)?;
         let scan = HeightScan::new(&scan_cfg);
         let pool = Arc::new(build_model_pool(&robot, &cfg.randomization, cfg.seed));
         let policy_dt = robot.model.timestep() * cfg.decimation as f64;

@@ -3,6 +3,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{CurriculumConfig, ScanConfig, TerrainError, TerrainType};
+use crate::config::check;
 
 /// A terrain preset (`terrains/*.toml`): the tile grid, the generators' parameters, the
 /// curriculum and the height scan. Every key has a default (the paper's curriculum at 0.05 m);
@@ -18,15 +19,16 @@ pub struct TerrainConfig {
     /// overrides it.
     pub seed: u64,
     /// Difficulty levels = tile rows along +x. Level 0 gets the range's minimum, the last level
-    /// its maximum, linearly in between.
+    /// its maximum, linearly in between. 1 to 100.
     pub levels: usize,
-    /// Tile columns along +y, shared among the types by `proportions`.
+    /// Tile columns along +y, shared among the types by `proportions`; 1 to 100.
     pub columns: usize,
-    /// Edge of the square tiles, m; a multiple of `horizontal_scale`.
+    /// Edge of the square tiles, m, in [1, 100]; an even number of `horizontal_scale` cells.
     pub tile_size: f64,
     /// Spacing of the height samples, m (MuJoCo's heightfield cell). A stair riser becomes a
     /// ramp one cell wide in MuJoCo's triangulation: 0.05 m makes a 0.20 m riser 76 degrees
-    /// (0.025 m: 83), and a finer grid costs collision time and memory.
+    /// (0.025 m: 83), and a finer grid costs collision time and memory. In [0.005, 0.5]; the
+    /// whole grid may hold at most [`MAX_SAMPLES`] samples.
     pub horizontal_scale: f64,
     /// Flat margin around the grid, m; a multiple of `horizontal_scale`.
     pub border: f64,
@@ -35,7 +37,7 @@ pub struct TerrainConfig {
     /// Tread width of every stair type, m; a multiple of `horizontal_scale` (legged_gym's 0.31 m
     /// at its 0.1 m scale is an effective 0.30 m).
     pub step_width: f64,
-    /// Depth of MuJoCo's heightfield box below the lowest terrain point, m.
+    /// Depth of MuJoCo's heightfield box below the lowest terrain point, m, in [0.01, 100].
     pub base_thickness: f64,
     /// Relative share of the columns per type; types left out get none.
     #[serde(default = "Proportions::paper")]
@@ -161,7 +163,7 @@ impl Default for SlopeParams {
 pub struct RoughSlopeParams {
     /// Inclination at level 0 and at the top level, degrees (paper: 0..25).
     pub angle_deg: [f64; 2],
-    /// Noise is uniform in [-noise, +noise], m (legged_gym: 0.05).
+    /// Noise is uniform in [-noise, +noise], m (legged_gym: 0.05); at most 0.5.
     pub noise: f64,
     /// Spacing of the noise grid, m; a multiple of `horizontal_scale` (legged_gym: 0.2).
     pub noise_step: f64,
@@ -222,7 +224,7 @@ impl Default for WaveParams {
 pub struct DiscreteParams {
     /// Block height h at level 0 and at the top level, m (paper: 0.05..0.15).
     pub height: [f64; 2],
-    /// Blocks per tile.
+    /// Blocks per tile, at most 1000.
     pub count: usize,
     /// Smallest block side, m.
     pub min_size: f64,
@@ -337,13 +339,10 @@ impl TerrainConfig {
             key: key.to_string(),
             reason,
         };
+        // The shared range checks, with this preset's path on their errors.
+        let checked = |r: check::Checked| r.map_err(|e| bad(&e.key, e.reason));
         let h = self.horizontal_scale;
-        if !(0.005..=0.5).contains(&h) {
-            return Err(bad(
-                "horizontal_scale",
-                format!("{h} m is outside [0.005, 0.5]"),
-            ));
-        }
+        checked(check::in_range("horizontal_scale", h, 0.005..=0.5))?;
         let cells = |key: &str, value: f64, min_cells: usize| -> Result<usize, TerrainError> {
             if !value.is_finite() || value < 0.0 {
                 return Err(bad(key, format!("{value} m must be a non-negative length")));
@@ -368,21 +367,9 @@ impl TerrainConfig {
             }
             Ok(n)
         };
-        if !(1..=100).contains(&self.levels) {
-            return Err(bad("levels", format!("{} is outside 1..=100", self.levels)));
-        }
-        if !(1..=100).contains(&self.columns) {
-            return Err(bad(
-                "columns",
-                format!("{} is outside 1..=100", self.columns),
-            ));
-        }
-        if !(1.0..=100.0).contains(&self.tile_size) {
-            return Err(bad(
-                "tile_size",
-                format!("{} m is outside [1, 100]", self.tile_size),
-            ));
-        }
+        checked(check::count("levels", self.levels, 1..=100))?;
+        checked(check::count("columns", self.columns, 1..=100))?;
+        checked(check::in_range("tile_size", self.tile_size, 1.0..=100.0))?;
         let tile_cells = cells("tile_size", self.tile_size, 8)?;
         if tile_cells % 2 != 0 {
             return Err(bad(
@@ -408,23 +395,17 @@ impl TerrainConfig {
                 ),
             ));
         }
-        if !(0.01..=100.0).contains(&self.base_thickness) {
-            return Err(bad(
-                "base_thickness",
-                format!("{} m is outside [0.01, 100]", self.base_thickness),
-            ));
-        }
+        checked(check::in_range(
+            "base_thickness",
+            self.base_thickness,
+            0.01..=100.0,
+        ))?;
 
         // Columns by largest remainder over the normalized proportions.
         let mut total = 0.0;
         for kind in TerrainType::ALL {
             let p = self.proportions.of(kind);
-            if !p.is_finite() || p < 0.0 {
-                return Err(bad(
-                    &format!("proportions.{kind}"),
-                    format!("{p} must be a non-negative number"),
-                ));
-            }
+            checked(check::non_negative(&format!("proportions.{kind}"), p))?;
             total += p;
         }
         if total <= 0.0 {
@@ -470,16 +451,7 @@ impl TerrainConfig {
             .collect();
 
         let range = |key: &str, r: [f64; 2], lo: f64, hi: f64| -> Result<[f64; 2], TerrainError> {
-            if !(r[0].is_finite() && r[1].is_finite()) || r[0] < lo || r[1] > hi || r[0] > r[1] {
-                return Err(bad(
-                    key,
-                    format!(
-                        "[{}, {}] must satisfy {lo} <= min <= max <= {hi}",
-                        r[0], r[1]
-                    ),
-                ));
-            }
-            Ok(r)
+            checked(check::pair_in(key, r, lo..=hi)).map(|()| r)
         };
         let slope = range("slope.angle_deg", self.slope.angle_deg, 0.0, 60.0)?;
         let rough = range(
@@ -498,12 +470,11 @@ impl TerrainConfig {
         )?;
         let waves = range("waves.amplitude", self.waves.amplitude, 0.0, 2.0)?;
         let discrete = range("discrete.height", self.discrete.height, 0.0, 1.0)?;
-        if !(0.0..=0.5).contains(&self.rough_slope.noise) {
-            return Err(bad(
-                "rough_slope.noise",
-                format!("{} m is outside [0, 0.5]", self.rough_slope.noise),
-            ));
-        }
+        checked(check::in_range(
+            "rough_slope.noise",
+            self.rough_slope.noise,
+            0.0..=0.5,
+        ))?;
         let noise_step_cells = cells("rough_slope.noise_step", self.rough_slope.noise_step, 1)?;
         if tile_cells % noise_step_cells != 0 {
             return Err(bad(
@@ -529,9 +500,7 @@ impl TerrainConfig {
             )
         })?;
         let d = &self.discrete;
-        if d.count > 1000 {
-            return Err(bad("discrete.count", format!("{} is over 1000", d.count)));
-        }
+        checked(check::count("discrete.count", d.count, 0..=1000))?;
         let min_cells = (d.min_size / h).round();
         let max_cells = (d.max_size / h).round();
         if !(d.min_size.is_finite() && min_cells >= 1.0) {
@@ -599,7 +568,6 @@ impl TerrainConfig {
     }
 }
 
-/// Sets `a.b.c = value` in `table`; `value` is parsed as a TOML value, else taken as a string.
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -649,6 +617,12 @@ mod tests {
             ("horizontal_scale = 0.005", "horizontal_scale"),
             ("[curriculum]\ntracking_up = 1.5", "curriculum.tracking_up"),
             ("[scan]\nspacing = 0.0", "scan.spacing"),
+            ("columns = 0", "columns"),
+            ("tile_size = nan", "tile_size"),
+            ("base_thickness = inf", "base_thickness"),
+            ("[rough_slope]\nnoise = nan", "rough_slope.noise"),
+            ("[discrete]\ncount = 1001", "discrete.count"),
+            ("[waves]\namplitude = [nan, 0.5]", "waves.amplitude"),
         ];
         for (text, key) in cases {
             let e = parse(text).unwrap_err().to_string();

@@ -93,8 +93,11 @@ impl Validate for TrainConfig {
             ));
         }
         if let Some(preset) = self.terrain_path() {
-            TerrainConfig::from_path(&preset)
+            let terrain = TerrainConfig::from_path(&preset)
                 .map_err(|e| InvalidValue::new("terrain", e.to_string()))?;
+            self.env
+                .validate_scan(&terrain.scan)
+                .map_err(|e| e.within("env").hint(format_args!("terrain {}", self.terrain)))?;
         }
         Ok(())
     }
