@@ -291,7 +291,11 @@ mod tests {
                 matches!(e, CheckpointError::NotSafetensors { .. }),
                 "{what}: {e}"
             );
-            assert!(e.to_string().contains("x.safetensors: not a safetensors file"), "{e}");
+            assert!(
+                e.to_string()
+                    .contains("x.safetensors: not a safetensors file"),
+                "{e}"
+            );
         }
 
         let good = one_tensor_file();

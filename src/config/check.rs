@@ -78,7 +78,10 @@ pub fn ordered_pair<T: Real>(key: &str, pair: [T; 2]) -> Checked {
     if lo.into() <= hi.into() {
         Ok(())
     } else {
-        fail(key, format!("[{lo}, {hi}] must be [min, max] with min <= max"))
+        fail(
+            key,
+            format!("[{lo}, {hi}] must be [min, max] with min <= max"),
+        )
     }
 }
 
@@ -141,15 +144,27 @@ mod tests {
     #[test]
     fn floats_refuse_nan_infinity_and_out_of_range() {
         assert_eq!(reason(finite("k", f32::NAN)), "NaN is not a finite number");
-        assert_eq!(reason(finite("k", f64::INFINITY)), "inf is not a finite number");
+        assert_eq!(
+            reason(finite("k", f64::INFINITY)),
+            "inf is not a finite number"
+        );
         assert_eq!(reason(positive("k", 0.0)), "0 must be positive");
         assert_eq!(reason(positive("k", -1.0f32)), "-1 must be positive");
-        assert_eq!(reason(positive("k", f32::NAN)), "NaN is not a finite number");
+        assert_eq!(
+            reason(positive("k", f32::NAN)),
+            "NaN is not a finite number"
+        );
         assert_eq!(reason(non_negative("k", -0.5)), "-0.5 must not be negative");
-        assert_eq!(reason(in_range("k", 2.0f32, 0.0..=1.0)), "2 is outside [0, 1]");
+        assert_eq!(
+            reason(in_range("k", 2.0f32, 0.0..=1.0)),
+            "2 is outside [0, 1]"
+        );
         assert_eq!(reason(below("k", 1.0f32, 1.0)), "1 must be below 1");
         // f32 values print as written, not as their f64 widening (0.1f32 = 0.10000000149...).
-        assert_eq!(reason(in_range("k", 0.1f32, 0.5..=1.0)), "0.1 is outside [0.5, 1]");
+        assert_eq!(
+            reason(in_range("k", 0.1f32, 0.5..=1.0)),
+            "0.1 is outside [0.5, 1]"
+        );
         assert!(positive("k", 1e-9f32).is_ok());
         assert!(non_negative("k", 0.0).is_ok());
         assert!(in_range("k", 1.0, 0.0..=1.0).is_ok());
@@ -177,8 +192,14 @@ mod tests {
 
     #[test]
     fn counts_and_widths() {
-        assert_eq!(reason(count("k", 0, 1..=usize::MAX)), "0 must be at least 1");
-        assert_eq!(reason(count("k", 2000, 0..=1024)), "2000 is over the limit of 1024");
+        assert_eq!(
+            reason(count("k", 0, 1..=usize::MAX)),
+            "0 must be at least 1"
+        );
+        assert_eq!(
+            reason(count("k", 2000, 0..=1024)),
+            "2000 is over the limit of 1024"
+        );
         assert!(count("k", 1024, 0..=1024).is_ok());
         assert_eq!(
             reason(widths("k", &[], 8)),

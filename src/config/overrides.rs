@@ -155,8 +155,7 @@ mod tests {
 
     impl Validate for Outer {
         fn validate(&self) -> Result<(), InvalidValue> {
-            crate::config::check::positive("rate", self.inner.rate)
-                .map_err(|e| e.within("inner"))
+            crate::config::check::positive("rate", self.inner.rate).map_err(|e| e.within("inner"))
         }
     }
 

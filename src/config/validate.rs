@@ -59,7 +59,11 @@ mod tests {
             .within("ppo");
         assert_eq!(e.key, "ppo.adam.beta1");
         assert_eq!(e.to_string(), "key `ppo.adam.beta1`: 2 is outside [0, 1)");
-        let e = InvalidValue::new("threads", "2000 is over the limit of 1024").hint("0 uses all cores");
-        assert_eq!(e.reason, "2000 is over the limit of 1024 (0 uses all cores)");
+        let e =
+            InvalidValue::new("threads", "2000 is over the limit of 1024").hint("0 uses all cores");
+        assert_eq!(
+            e.reason,
+            "2000 is over the limit of 1024 (0 uses all cores)"
+        );
     }
 }

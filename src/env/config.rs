@@ -342,7 +342,10 @@ impl Validate for EnvConfig {
         check::count("num_envs", self.num_envs, 1..=MAX_ENVS)?;
         check::count("decimation", self.decimation, 1..=MAX_DECIMATION)?;
         check::positive("episode_length_s", self.episode_length_s)?;
-        for (key, blocks) in [("actor_obs", &self.actor_obs), ("critic_obs", &self.critic_obs)] {
+        for (key, blocks) in [
+            ("actor_obs", &self.actor_obs),
+            ("critic_obs", &self.critic_obs),
+        ] {
             if blocks.is_empty() {
                 return Err(InvalidValue::new(key, "lists no observation block"));
             }
@@ -365,7 +368,10 @@ impl EnvConfig {
         if points == SCAN_POINTS {
             return Ok(());
         }
-        for (key, blocks) in [("actor_obs", &self.actor_obs), ("critic_obs", &self.critic_obs)] {
+        for (key, blocks) in [
+            ("actor_obs", &self.actor_obs),
+            ("critic_obs", &self.critic_obs),
+        ] {
             if blocks.contains(&ObsBlock::HeightScan) {
                 return Err(InvalidValue::new(
                     key,
@@ -493,5 +499,86 @@ impl Validate for TerminationConfig {
     fn validate(&self) -> Result<(), InvalidValue> {
         check::positive("max_tilt", self.max_tilt)?;
         check::positive("max_speed", self.max_speed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env_error(edit: impl FnOnce(&mut EnvConfig)) -> InvalidValue {
+        let mut c = EnvConfig::default();
+        edit(&mut c);
+        c.validate().unwrap_err()
+    }
+
+    #[test]
+    fn every_table_is_checked_under_its_prefix() {
+        assert_eq!(EnvConfig::default().validate(), Ok(()));
+        type Edit = fn(&mut EnvConfig);
+        let cases: [(Edit, &str); 16] = [
+            (|c| c.num_envs = 0, "num_envs"),
+            (|c| c.num_envs = MAX_ENVS + 1, "num_envs"),
+            (|c| c.decimation = 0, "decimation"),
+            (|c| c.episode_length_s = f64::NAN, "episode_length_s"),
+            (|c| c.critic_obs.clear(), "critic_obs"),
+            (|c| c.clip_actions = 0.0, "clip_actions"),
+            (|c| c.obs.dof_vel_scale = -0.05, "obs.dof_vel_scale"),
+            (|c| c.obs.noise_height = f64::NAN, "obs.noise_height"),
+            (|c| c.commands.lin_vel_x = [1.0, -1.0], "commands.lin_vel_x"),
+            (
+                |c| c.commands.resampling_time_s = 0.0,
+                "commands.resampling_time_s",
+            ),
+            (|c| c.rewards.torques = f64::NEG_INFINITY, "rewards.torques"),
+            (|c| c.rewards.tracking_sigma = 0.0, "rewards.tracking_sigma"),
+            (|c| c.gait.soft_torque_limit = 1.5, "gait.soft_torque_limit"),
+            (
+                |c| c.randomization.link_mass = [0.0, 1.2],
+                "randomization.link_mass",
+            ),
+            (
+                |c| c.randomization.model_pool = 0,
+                "randomization.model_pool",
+            ),
+            (
+                |c| c.termination.max_tilt = f64::NAN,
+                "termination.max_tilt",
+            ),
+        ];
+        for (edit, key) in cases {
+            assert_eq!(env_error(edit).key, key);
+        }
+    }
+
+    #[test]
+    fn legitimate_edge_values_pass() {
+        let mut c = EnvConfig::default();
+        // Penalties are negative, a zero scale disables a term, a negative payload takes mass
+        // off (legged_gym's added mass is [-1, 1] kg), a zero push interval disables pushes.
+        c.rewards.lin_vel_z = -2.0;
+        c.rewards.style = 0.0;
+        c.randomization.payload_mass = [-1.0, 1.0];
+        c.randomization.push_interval_s = 0.0;
+        c.obs.noise_level = 0.0;
+        c.gait.soft_torque_limit = 1.0;
+        assert_eq!(c.validate(), Ok(()));
+    }
+
+    #[test]
+    fn a_height_scan_block_needs_the_187_point_scan() {
+        let mut c = EnvConfig::default();
+        let coarse = ScanConfig {
+            spacing: 0.2,
+            ..ScanConfig::default()
+        };
+        // No height_scan block: any scan will do.
+        assert_eq!(c.validate_scan(&coarse), Ok(()));
+        c.critic_obs.push(ObsBlock::HeightScan);
+        assert_eq!(c.validate_scan(&ScanConfig::default()), Ok(()));
+        let e = c.validate_scan(&coarse).unwrap_err();
+        // 0.2 m spacing over [-0.8, 0.8] x [-0.5, 0.5]: 9 x 6 points.
+        assert_eq!(e.key, "critic_obs");
+        assert!(e.reason.ends_with("has 54"), "{e}");
     }
 }

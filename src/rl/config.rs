@@ -1,5 +1,5 @@
 //! PPO and actor-critic configuration. Defaults are rsl_rl / legged_gym's
-//! (`LeggedRobotCfgPPO`), see DESIGN.md section 7.
+//! (`LeggedRobotCfgPPO`).
 
 use serde::{Deserialize, Serialize};
 
@@ -140,7 +140,11 @@ impl Validate for PpoConfig {
                 ));
             }
         }
-        check::count("num_learning_epochs", self.num_learning_epochs, 1..=usize::MAX)?;
+        check::count(
+            "num_learning_epochs",
+            self.num_learning_epochs,
+            1..=usize::MAX,
+        )?;
         check::count("num_mini_batches", self.num_mini_batches, 1..=usize::MAX)?;
         check::count("num_steps_per_env", self.num_steps_per_env, 1..=usize::MAX)?;
         check::non_negative("value_loss_coef", self.value_loss_coef)?;
@@ -352,5 +356,132 @@ mod tests {
         let a: ActorCriticConfig = serde_json::from_str(r#"{"activation": "tanh"}"#).unwrap();
         assert_eq!(a.activation, Activation::Tanh);
         assert_eq!(a.init_noise_std, 1.0);
+    }
+
+    fn ppo_error(edit: impl FnOnce(&mut PpoConfig)) -> InvalidValue {
+        let mut c = PpoConfig::default();
+        edit(&mut c);
+        c.validate().unwrap_err()
+    }
+
+    fn policy_error(edit: impl FnOnce(&mut ActorCriticConfig)) -> InvalidValue {
+        let mut c = ActorCriticConfig::default();
+        edit(&mut c);
+        c.validate().unwrap_err()
+    }
+
+    #[test]
+    fn ppo_rates_factors_and_coefficients_are_checked() {
+        assert_eq!(PpoConfig::default().validate(), Ok(()));
+        let e = ppo_error(|c| c.learning_rate = f32::NAN);
+        assert_eq!(
+            (e.key.as_str(), e.reason.as_str()),
+            ("learning_rate", "NaN is not a finite number")
+        );
+        assert_eq!(
+            ppo_error(|c| c.learning_rate = f32::INFINITY).key,
+            "learning_rate"
+        );
+        assert_eq!(
+            ppo_error(|c| c.learning_rate = -1.0).reason,
+            "-1 must be positive"
+        );
+        assert_eq!(ppo_error(|c| c.gamma = 2.0).reason, "2 is outside [0, 1]");
+        assert_eq!(ppo_error(|c| c.lam = -0.1).key, "lam");
+        assert_eq!(ppo_error(|c| c.clip_param = 0.0).key, "clip_param");
+        assert_eq!(ppo_error(|c| c.clip_param = f32::NAN).key, "clip_param");
+        assert_eq!(ppo_error(|c| c.max_grad_norm = 0.0).key, "max_grad_norm");
+        assert_eq!(
+            ppo_error(|c| c.value_loss_coef = -1.0).key,
+            "value_loss_coef"
+        );
+        assert_eq!(ppo_error(|c| c.entropy_coef = -0.01).key, "entropy_coef");
+        assert_eq!(ppo_error(|c| c.adam.eps = 0.0).key, "adam.eps");
+        assert_eq!(ppo_error(|c| c.adam.beta1 = 1.0).key, "adam.beta1");
+        // gamma and lam of exactly 0 and 1 are legitimate.
+        let edge = PpoConfig {
+            gamma: 1.0,
+            lam: 0.0,
+            ..PpoConfig::default()
+        };
+        assert_eq!(edge.validate(), Ok(()));
+    }
+
+    #[test]
+    fn adaptive_schedule_keys_are_checked_only_when_adaptive() {
+        let e = ppo_error(|c| c.desired_kl = 0.0);
+        assert_eq!(e.key, "desired_kl");
+        assert!(e.reason.contains("adaptive"), "{e}");
+        assert_eq!(ppo_error(|c| c.lr_factor = 1.0).key, "lr_factor");
+        assert_eq!(ppo_error(|c| c.lr_min = 0.1).key, "lr_max");
+        let fixed = PpoConfig {
+            schedule: LrSchedule::Fixed,
+            desired_kl: 0.0,
+            lr_factor: 0.0,
+            ..PpoConfig::default()
+        };
+        assert_eq!(fixed.validate(), Ok(()));
+    }
+
+    #[test]
+    fn ppo_counts_and_the_rollout_split() {
+        assert_eq!(
+            ppo_error(|c| c.num_mini_batches = 0).reason,
+            "0 must be at least 1"
+        );
+        assert_eq!(
+            ppo_error(|c| c.num_steps_per_env = 0).key,
+            "num_steps_per_env"
+        );
+        assert_eq!(
+            ppo_error(|c| c.num_learning_epochs = 0).key,
+            "num_learning_epochs"
+        );
+        assert_eq!(ppo_error(|c| c.grad_shards = 0).key, "grad_shards");
+        assert_eq!(ppo_error(|c| c.tile = MAX_TILE + 1).key, "tile");
+        // 2 envs x 24 steps = 48 samples: 48 minibatches of one sample is the most.
+        let c = PpoConfig {
+            num_mini_batches: 48,
+            ..PpoConfig::default()
+        };
+        assert_eq!(c.validate_rollout(2), Ok(()));
+        let e = c.validate_rollout(1).unwrap_err();
+        assert_eq!(e.key, "num_mini_batches");
+        assert!(
+            e.reason
+                .starts_with("48 is over the limit of 24 (the rollout"),
+            "{e}"
+        );
+        // 48 samples in 5 minibatches of 9: the split need not divide the rollout.
+        let c = PpoConfig {
+            num_mini_batches: 5,
+            ..PpoConfig::default()
+        };
+        assert_eq!(c.validate_rollout(2), Ok(()));
+    }
+
+    #[test]
+    fn networks_need_layers_widths_and_a_positive_noise() {
+        assert_eq!(ActorCriticConfig::default().validate(), Ok(()));
+        assert_eq!(ActorCriticConfig::stage2().validate(), Ok(()));
+        assert_eq!(policy_error(|c| c.actor_hidden.clear()).key, "actor_hidden");
+        assert_eq!(
+            policy_error(|c| c.critic_hidden[1] = 0).key,
+            "critic_hidden"
+        );
+        assert_eq!(
+            policy_error(|c| c.init_noise_std = -1.0).reason,
+            "-1 must be positive"
+        );
+        assert_eq!(
+            policy_error(|c| c.init_noise_std = f32::NAN).key,
+            "init_noise_std"
+        );
+        let mut teacher = ActorCriticConfig::stage2();
+        teacher.encoders.as_mut().unwrap().terrain.latent = 0;
+        assert_eq!(
+            teacher.validate().unwrap_err().key,
+            "encoders.terrain.latent"
+        );
     }
 }

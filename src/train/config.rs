@@ -70,7 +70,8 @@ impl Validate for TrainConfig {
     /// run fails here rather than after its folder is made.
     fn validate(&self) -> Result<(), InvalidValue> {
         check::count("iterations", self.iterations, 1..=usize::MAX)?;
-        check::count("threads", self.threads, 0..=MAX_THREADS).map_err(|e| e.hint("0 uses all cores"))?;
+        check::count("threads", self.threads, 0..=MAX_THREADS)
+            .map_err(|e| e.hint("0 uses all cores"))?;
         check::count("checkpoint_every", self.checkpoint_every, 1..=usize::MAX).map_err(|e| {
             e.hint(format_args!(
                 "for a final checkpoint only, set it to iterations = {}",
@@ -95,10 +96,74 @@ impl Validate for TrainConfig {
         if let Some(preset) = self.terrain_path() {
             let terrain = TerrainConfig::from_path(&preset)
                 .map_err(|e| InvalidValue::new("terrain", e.to_string()))?;
-            self.env
-                .validate_scan(&terrain.scan)
-                .map_err(|e| e.within("env").hint(format_args!("terrain {}", self.terrain)))?;
+            self.env.validate_scan(&terrain.scan).map_err(|e| {
+                e.within("env")
+                    .hint(format_args!("terrain {}", self.terrain))
+            })?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn train_error(edit: impl FnOnce(&mut TrainConfig)) -> InvalidValue {
+        let mut c = TrainConfig::default();
+        edit(&mut c);
+        c.validate().unwrap_err()
+    }
+
+    #[test]
+    fn run_keys_and_sub_tables_are_checked_with_their_prefix() {
+        assert_eq!(TrainConfig::default().validate(), Ok(()));
+        assert_eq!(train_error(|c| c.iterations = 0).key, "iterations");
+        let e = train_error(|c| c.checkpoint_every = 0);
+        assert_eq!(
+            e.reason,
+            "0 must be at least 1 (for a final checkpoint only, set it to iterations = 300)"
+        );
+        let e = train_error(|c| c.threads = MAX_THREADS + 1);
+        assert_eq!(
+            e.reason,
+            "1025 is over the limit of 1024 (0 uses all cores)"
+        );
+        assert_eq!(train_error(|c| c.env.decimation = 0).key, "env.decimation");
+        assert_eq!(train_error(|c| c.ppo.gamma = 1.5).key, "ppo.gamma");
+        assert_eq!(
+            train_error(|c| c.policy.init_noise_std = 0.0).key,
+            "policy.init_noise_std"
+        );
+        let e = train_error(|c| {
+            c.env.num_envs = 2;
+            c.ppo.num_steps_per_env = 3;
+            c.ppo.num_mini_batches = 7;
+        });
+        assert_eq!(e.key, "ppo.num_mini_batches");
+        assert!(e.reason.contains("2 x 3 = 6 samples"), "{e}");
+    }
+
+    #[test]
+    fn the_robot_and_the_terrain_preset_are_checked_with_the_config() {
+        assert_eq!(train_error(|c| c.robot = "hexapode".into()).key, "robot");
+        let e = train_error(|c| c.terrain = "terrains/missing.toml".into());
+        assert_eq!(e.key, "terrain");
+        assert!(e.reason.starts_with("terrains/missing.toml"), "{e}");
+        let preset =
+            std::env::temp_dir().join(format!("gaitforge-bad-preset-{}.toml", std::process::id()));
+        std::fs::write(&preset, "levels = 0\n").unwrap();
+        let e = train_error(|c| c.terrain = preset.display().to_string());
+        assert_eq!(e.key, "terrain");
+        assert!(
+            e.reason.contains("key `levels`: 0 must be at least 1"),
+            "{e}"
+        );
+        std::fs::remove_file(&preset).unwrap();
+        let ok = TrainConfig {
+            terrain: "terrains/curriculum.toml".into(),
+            ..TrainConfig::default()
+        };
+        assert_eq!(ok.validate(), Ok(()));
     }
 }

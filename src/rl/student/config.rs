@@ -3,8 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::{InvalidValue, Validate, check};
 use crate::nn::{Activation, AdamConfig};
-use crate::rl::config::ObsSlice;
+use crate::rl::config::{MAX_GRAD_SHARDS, MAX_TILE, MAX_WIDTH, ObsSlice};
 
 /// Student networks and training.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -15,40 +16,40 @@ pub struct StudentConfig {
     /// Features passed to the low-level net next to the latent (o_p and command), in the
     /// teacher's order.
     pub proprio: ObsSlice,
-    /// LSTM hidden units per layer.
+    /// LSTM hidden units per layer, 1 to 16384.
     pub memory_hidden: usize,
-    /// LSTM layers.
+    /// LSTM layers, 1 to 16.
     pub memory_layers: usize,
-    /// Hidden widths of g_m (memory -> student latent).
+    /// Hidden widths of g_m (memory -> student latent); at least one layer, widths 1 to 16384.
     pub latent_hidden: Vec<usize>,
-    /// Student latent size (= teacher's l_e + l_p).
+    /// Student latent size (= teacher's l_e + l_p), 1 to 16384.
     pub latent_dim: usize,
-    /// Hidden widths of the low-level net (the teacher's).
+    /// Hidden widths of the low-level net (the teacher's); at least one layer.
     pub low_level_hidden: Vec<usize>,
     /// Hidden activation of the MLPs.
     pub activation: Activation,
     /// Output activation of the low-level net (the teacher's: tanh).
     pub low_level_output_activation: Activation,
-    /// Weight of the latent reconstruction loss MSE(l_student, [l_e, l_p]).
+    /// Weight of the latent reconstruction loss MSE(l_student, [l_e, l_p]); not negative.
     pub reconstruction_coef: f32,
-    /// Weight of the imitation loss MSE(a_student, a_teacher).
+    /// Weight of the imitation loss MSE(a_student, a_teacher); not negative.
     pub imitation_coef: f32,
-    /// Passes over the DAgger data per update.
+    /// Passes over the DAgger data per update; at least 1.
     pub num_learning_epochs: usize,
-    /// Minibatches (of whole env sequences) per pass.
+    /// Minibatches (of whole env sequences) per pass; at least 1.
     pub num_mini_batches: usize,
-    /// Adam learning rate.
+    /// Adam learning rate; positive.
     pub learning_rate: f32,
-    /// Global gradient-norm clip (0 disables).
+    /// Global gradient-norm clip (0 disables); not negative.
     pub max_grad_norm: f32,
     /// Truncated BPTT: cut the gradient every this many steps inside a sequence (0: full
     /// sequence).
     pub bptt_truncation: usize,
     /// Adam moments.
     pub adam: AdamConfig,
-    /// Gradient shards per minibatch.
+    /// Gradient shards per minibatch, 1 to 4096.
     pub grad_shards: usize,
-    /// Sequences per tile.
+    /// Sequences per tile, 1 to 65536.
     pub tile_sequences: usize,
     /// Seed of the initialization.
     pub seed: u64,
@@ -80,5 +81,89 @@ impl Default for StudentConfig {
             tile_sequences: 32,
             seed: 0,
         }
+    }
+}
+
+/// The most LSTM layers a config may ask for.
+pub const MAX_MEMORY_LAYERS: usize = 16;
+
+impl Validate for StudentConfig {
+    fn validate(&self) -> Result<(), InvalidValue> {
+        self.memory_input.validate_within("memory_input")?;
+        self.proprio.validate_within("proprio")?;
+        check::count("memory_hidden", self.memory_hidden, 1..=MAX_WIDTH)?;
+        check::count("memory_layers", self.memory_layers, 1..=MAX_MEMORY_LAYERS)?;
+        check::widths("latent_hidden", &self.latent_hidden, MAX_WIDTH)?;
+        check::count("latent_dim", self.latent_dim, 1..=MAX_WIDTH)?;
+        check::widths("low_level_hidden", &self.low_level_hidden, MAX_WIDTH)?;
+        check::non_negative("reconstruction_coef", self.reconstruction_coef)?;
+        check::non_negative("imitation_coef", self.imitation_coef)?;
+        check::count(
+            "num_learning_epochs",
+            self.num_learning_epochs,
+            1..=usize::MAX,
+        )?;
+        check::count("num_mini_batches", self.num_mini_batches, 1..=usize::MAX)?;
+        check::positive("learning_rate", self.learning_rate)?;
+        check::non_negative("max_grad_norm", self.max_grad_norm)?;
+        self.adam.validate_within("adam")?;
+        check::count("grad_shards", self.grad_shards, 1..=MAX_GRAD_SHARDS)?;
+        check::count("tile_sequences", self.tile_sequences, 1..=MAX_TILE)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_pass_and_bad_values_name_the_key() {
+        assert_eq!(StudentConfig::default().validate(), Ok(()));
+        let cases = [
+            (
+                StudentConfig {
+                    memory_input: ObsSlice { offset: 0, len: 0 },
+                    ..StudentConfig::default()
+                },
+                "memory_input.len",
+            ),
+            (
+                StudentConfig {
+                    memory_layers: 0,
+                    ..StudentConfig::default()
+                },
+                "memory_layers",
+            ),
+            (
+                StudentConfig {
+                    low_level_hidden: vec![],
+                    ..StudentConfig::default()
+                },
+                "low_level_hidden",
+            ),
+            (
+                StudentConfig {
+                    learning_rate: f32::INFINITY,
+                    ..StudentConfig::default()
+                },
+                "learning_rate",
+            ),
+            (
+                StudentConfig {
+                    max_grad_norm: -1.0,
+                    ..StudentConfig::default()
+                },
+                "max_grad_norm",
+            ),
+        ];
+        for (cfg, key) in cases {
+            assert_eq!(cfg.validate().unwrap_err().key, key);
+        }
+        // 0 disables the gradient clip: valid.
+        let unclipped = StudentConfig {
+            max_grad_norm: 0.0,
+            ..StudentConfig::default()
+        };
+        assert_eq!(unclipped.validate(), Ok(()));
     }
 }
