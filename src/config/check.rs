@@ -114,6 +114,11 @@ pub fn count(key: &str, value: usize, range: RangeInclusive<usize>) -> Checked {
     }
 }
 
+/// A count of at least one.
+pub fn at_least_one(key: &str, value: usize) -> Checked {
+    count(key, value, 1..=usize::MAX)
+}
+
 /// Hidden-layer widths: at least one layer, each width in `1..=max`.
 pub fn widths(key: &str, widths: &[usize], max: usize) -> Checked {
     if widths.is_empty() {

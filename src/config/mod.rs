@@ -6,4 +6,6 @@ mod overrides;
 mod validate;
 
 pub use overrides::{ConfigError, apply_override, load_toml_with_overrides, with_overrides};
+#[cfg(test)]
+pub(crate) use validate::invalid_after;
 pub use validate::{InvalidValue, Validate};

@@ -48,6 +48,16 @@ pub trait Validate {
     }
 }
 
+/// The error of the default config after `edit` (for validator tests).
+#[cfg(test)]
+pub(crate) fn invalid_after<T: Default + Validate>(edit: impl FnOnce(&mut T)) -> InvalidValue {
+    let mut config = T::default();
+    edit(&mut config);
+    config
+        .validate()
+        .expect_err("the edited config should be refused")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -505,12 +505,7 @@ impl Validate for TerminationConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn env_error(edit: impl FnOnce(&mut EnvConfig)) -> InvalidValue {
-        let mut c = EnvConfig::default();
-        edit(&mut c);
-        c.validate().unwrap_err()
-    }
+    use crate::config::invalid_after;
 
     #[test]
     fn every_table_is_checked_under_its_prefix() {
@@ -547,7 +542,7 @@ mod tests {
             ),
         ];
         for (edit, key) in cases {
-            assert_eq!(env_error(edit).key, key);
+            assert_eq!(invalid_after::<EnvConfig>(edit).key, key);
         }
     }
 

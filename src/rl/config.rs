@@ -140,13 +140,9 @@ impl Validate for PpoConfig {
                 ));
             }
         }
-        check::count(
-            "num_learning_epochs",
-            self.num_learning_epochs,
-            1..=usize::MAX,
-        )?;
-        check::count("num_mini_batches", self.num_mini_batches, 1..=usize::MAX)?;
-        check::count("num_steps_per_env", self.num_steps_per_env, 1..=usize::MAX)?;
+        check::at_least_one("num_learning_epochs", self.num_learning_epochs)?;
+        check::at_least_one("num_mini_batches", self.num_mini_batches)?;
+        check::at_least_one("num_steps_per_env", self.num_steps_per_env)?;
         check::non_negative("value_loss_coef", self.value_loss_coef)?;
         check::non_negative("entropy_coef", self.entropy_coef)?;
         check::positive("max_grad_norm", self.max_grad_norm)?;
@@ -185,7 +181,7 @@ impl ObsSlice {
 
 impl Validate for ObsSlice {
     fn validate(&self) -> Result<(), InvalidValue> {
-        check::count("len", self.len, 1..=usize::MAX)?;
+        check::at_least_one("len", self.len)?;
         check::count("offset", self.offset, 0..=usize::MAX - self.len)
     }
 }
@@ -323,6 +319,7 @@ impl ActorCriticConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::invalid_after;
 
     #[test]
     fn defaults_are_rsl_rl_and_unknown_keys_are_refused() {
@@ -358,46 +355,54 @@ mod tests {
         assert_eq!(a.init_noise_std, 1.0);
     }
 
-    fn ppo_error(edit: impl FnOnce(&mut PpoConfig)) -> InvalidValue {
-        let mut c = PpoConfig::default();
-        edit(&mut c);
-        c.validate().unwrap_err()
-    }
+    type PpoEdit = fn(&mut PpoConfig);
 
-    fn policy_error(edit: impl FnOnce(&mut ActorCriticConfig)) -> InvalidValue {
-        let mut c = ActorCriticConfig::default();
-        edit(&mut c);
-        c.validate().unwrap_err()
+    /// Each edit of the default must be refused with exactly this key and reason.
+    fn assert_refused(cases: &[(PpoEdit, &str, &str)]) {
+        for (edit, key, reason) in cases {
+            let e = invalid_after(edit);
+            assert_eq!((e.key.as_str(), e.reason.as_str()), (*key, *reason));
+        }
     }
 
     #[test]
     fn ppo_rates_factors_and_coefficients_are_checked() {
         assert_eq!(PpoConfig::default().validate(), Ok(()));
-        let e = ppo_error(|c| c.learning_rate = f32::NAN);
-        assert_eq!(
-            (e.key.as_str(), e.reason.as_str()),
-            ("learning_rate", "NaN is not a finite number")
-        );
-        assert_eq!(
-            ppo_error(|c| c.learning_rate = f32::INFINITY).key,
-            "learning_rate"
-        );
-        assert_eq!(
-            ppo_error(|c| c.learning_rate = -1.0).reason,
-            "-1 must be positive"
-        );
-        assert_eq!(ppo_error(|c| c.gamma = 2.0).reason, "2 is outside [0, 1]");
-        assert_eq!(ppo_error(|c| c.lam = -0.1).key, "lam");
-        assert_eq!(ppo_error(|c| c.clip_param = 0.0).key, "clip_param");
-        assert_eq!(ppo_error(|c| c.clip_param = f32::NAN).key, "clip_param");
-        assert_eq!(ppo_error(|c| c.max_grad_norm = 0.0).key, "max_grad_norm");
-        assert_eq!(
-            ppo_error(|c| c.value_loss_coef = -1.0).key,
-            "value_loss_coef"
-        );
-        assert_eq!(ppo_error(|c| c.entropy_coef = -0.01).key, "entropy_coef");
-        assert_eq!(ppo_error(|c| c.adam.eps = 0.0).key, "adam.eps");
-        assert_eq!(ppo_error(|c| c.adam.beta1 = 1.0).key, "adam.beta1");
+        let nan = "NaN is not a finite number";
+        assert_refused(&[
+            (|c| c.learning_rate = f32::NAN, "learning_rate", nan),
+            (
+                |c| c.learning_rate = f32::INFINITY,
+                "learning_rate",
+                "inf is not a finite number",
+            ),
+            (
+                |c| c.learning_rate = -1.0,
+                "learning_rate",
+                "-1 must be positive",
+            ),
+            (|c| c.gamma = 2.0, "gamma", "2 is outside [0, 1]"),
+            (|c| c.lam = -0.1, "lam", "-0.1 is outside [0, 1]"),
+            (|c| c.clip_param = 0.0, "clip_param", "0 must be positive"),
+            (|c| c.clip_param = f32::NAN, "clip_param", nan),
+            (
+                |c| c.max_grad_norm = 0.0,
+                "max_grad_norm",
+                "0 must be positive",
+            ),
+            (
+                |c| c.value_loss_coef = -1.0,
+                "value_loss_coef",
+                "-1 must not be negative",
+            ),
+            (
+                |c| c.entropy_coef = -0.01,
+                "entropy_coef",
+                "-0.01 must not be negative",
+            ),
+            (|c| c.adam.eps = 0.0, "adam.eps", "0 must be positive"),
+            (|c| c.adam.beta1 = 1.0, "adam.beta1", "1 must be below 1"),
+        ]);
         // gamma and lam of exactly 0 and 1 are legitimate.
         let edge = PpoConfig {
             gamma: 1.0,
@@ -409,11 +414,19 @@ mod tests {
 
     #[test]
     fn adaptive_schedule_keys_are_checked_only_when_adaptive() {
-        let e = ppo_error(|c| c.desired_kl = 0.0);
-        assert_eq!(e.key, "desired_kl");
-        assert!(e.reason.contains("adaptive"), "{e}");
-        assert_eq!(ppo_error(|c| c.lr_factor = 1.0).key, "lr_factor");
-        assert_eq!(ppo_error(|c| c.lr_min = 0.1).key, "lr_max");
+        assert_refused(&[
+            (
+                |c| c.desired_kl = 0.0,
+                "desired_kl",
+                "0 must be positive (schedule = \"adaptive\")",
+            ),
+            (|c| c.lr_factor = 1.0, "lr_factor", "1 must be above 1"),
+            (
+                |c| c.lr_min = 0.1,
+                "lr_max",
+                "[0.1, 0.01] must be [min, max] with min <= max ([lr_min, lr_max])",
+            ),
+        ]);
         let fixed = PpoConfig {
             schedule: LrSchedule::Fixed,
             desired_kl: 0.0,
@@ -425,20 +438,18 @@ mod tests {
 
     #[test]
     fn ppo_counts_and_the_rollout_split() {
-        assert_eq!(
-            ppo_error(|c| c.num_mini_batches = 0).reason,
-            "0 must be at least 1"
-        );
-        assert_eq!(
-            ppo_error(|c| c.num_steps_per_env = 0).key,
-            "num_steps_per_env"
-        );
-        assert_eq!(
-            ppo_error(|c| c.num_learning_epochs = 0).key,
-            "num_learning_epochs"
-        );
-        assert_eq!(ppo_error(|c| c.grad_shards = 0).key, "grad_shards");
-        assert_eq!(ppo_error(|c| c.tile = MAX_TILE + 1).key, "tile");
+        let zero = "0 must be at least 1";
+        assert_refused(&[
+            (|c| c.num_mini_batches = 0, "num_mini_batches", zero),
+            (|c| c.num_steps_per_env = 0, "num_steps_per_env", zero),
+            (|c| c.num_learning_epochs = 0, "num_learning_epochs", zero),
+            (|c| c.grad_shards = 0, "grad_shards", zero),
+            (
+                |c| c.tile = MAX_TILE + 1,
+                "tile",
+                "65537 is over the limit of 65536",
+            ),
+        ]);
         // 2 envs x 24 steps = 48 samples: 48 minibatches of one sample is the most.
         let c = PpoConfig {
             num_mini_batches: 48,
@@ -464,19 +475,17 @@ mod tests {
     fn networks_need_layers_widths_and_a_positive_noise() {
         assert_eq!(ActorCriticConfig::default().validate(), Ok(()));
         assert_eq!(ActorCriticConfig::stage2().validate(), Ok(()));
-        assert_eq!(policy_error(|c| c.actor_hidden.clear()).key, "actor_hidden");
-        assert_eq!(
-            policy_error(|c| c.critic_hidden[1] = 0).key,
-            "critic_hidden"
-        );
-        assert_eq!(
-            policy_error(|c| c.init_noise_std = -1.0).reason,
-            "-1 must be positive"
-        );
-        assert_eq!(
-            policy_error(|c| c.init_noise_std = f32::NAN).key,
-            "init_noise_std"
-        );
+        type Edit = fn(&mut ActorCriticConfig);
+        let cases: [(Edit, &str); 5] = [
+            (|c| c.actor_hidden.clear(), "actor_hidden"),
+            (|c| c.critic_hidden[1] = 0, "critic_hidden"),
+            (|c| c.init_noise_std = -1.0, "init_noise_std"),
+            (|c| c.init_noise_std = f32::NAN, "init_noise_std"),
+            (|c| c.init_noise_std = 0.0, "init_noise_std"),
+        ];
+        for (edit, key) in cases {
+            assert_eq!(invalid_after(edit).key, key);
+        }
         let mut teacher = ActorCriticConfig::stage2();
         teacher.encoders.as_mut().unwrap().terrain.latent = 0;
         assert_eq!(

@@ -69,10 +69,10 @@ impl Validate for TrainConfig {
     /// terrain preset (and validates it) and checks that the robot config exists, so that a
     /// run fails here rather than after its folder is made.
     fn validate(&self) -> Result<(), InvalidValue> {
-        check::count("iterations", self.iterations, 1..=usize::MAX)?;
+        check::at_least_one("iterations", self.iterations)?;
         check::count("threads", self.threads, 0..=MAX_THREADS)
             .map_err(|e| e.hint("0 uses all cores"))?;
-        check::count("checkpoint_every", self.checkpoint_every, 1..=usize::MAX).map_err(|e| {
+        check::at_least_one("checkpoint_every", self.checkpoint_every).map_err(|e| {
             e.hint(format_args!(
                 "for a final checkpoint only, set it to iterations = {}",
                 self.iterations
@@ -108,34 +108,41 @@ impl Validate for TrainConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn train_error(edit: impl FnOnce(&mut TrainConfig)) -> InvalidValue {
-        let mut c = TrainConfig::default();
-        edit(&mut c);
-        c.validate().unwrap_err()
-    }
+    use crate::config::invalid_after;
 
     #[test]
     fn run_keys_and_sub_tables_are_checked_with_their_prefix() {
         assert_eq!(TrainConfig::default().validate(), Ok(()));
-        assert_eq!(train_error(|c| c.iterations = 0).key, "iterations");
-        let e = train_error(|c| c.checkpoint_every = 0);
-        assert_eq!(
-            e.reason,
-            "0 must be at least 1 (for a final checkpoint only, set it to iterations = 300)"
-        );
-        let e = train_error(|c| c.threads = MAX_THREADS + 1);
-        assert_eq!(
-            e.reason,
-            "1025 is over the limit of 1024 (0 uses all cores)"
-        );
-        assert_eq!(train_error(|c| c.env.decimation = 0).key, "env.decimation");
-        assert_eq!(train_error(|c| c.ppo.gamma = 1.5).key, "ppo.gamma");
-        assert_eq!(
-            train_error(|c| c.policy.init_noise_std = 0.0).key,
-            "policy.init_noise_std"
-        );
-        let e = train_error(|c| {
+        type Edit = fn(&mut TrainConfig);
+        let cases: [(Edit, &str, &str); 6] = [
+            (|c| c.iterations = 0, "iterations", "0 must be at least 1"),
+            (
+                |c| c.checkpoint_every = 0,
+                "checkpoint_every",
+                "0 must be at least 1 (for a final checkpoint only, set it to iterations = 300)",
+            ),
+            (
+                |c| c.threads = MAX_THREADS + 1,
+                "threads",
+                "1025 is over the limit of 1024 (0 uses all cores)",
+            ),
+            (
+                |c| c.env.decimation = 0,
+                "env.decimation",
+                "0 must be at least 1",
+            ),
+            (|c| c.ppo.gamma = 1.5, "ppo.gamma", "1.5 is outside [0, 1]"),
+            (
+                |c| c.policy.init_noise_std = 0.0,
+                "policy.init_noise_std",
+                "0 must be positive",
+            ),
+        ];
+        for (edit, key, reason) in cases {
+            let e = invalid_after(edit);
+            assert_eq!((e.key.as_str(), e.reason.as_str()), (key, reason));
+        }
+        let e = invalid_after::<TrainConfig>(|c| {
             c.env.num_envs = 2;
             c.ppo.num_steps_per_env = 3;
             c.ppo.num_mini_batches = 7;
@@ -146,14 +153,17 @@ mod tests {
 
     #[test]
     fn the_robot_and_the_terrain_preset_are_checked_with_the_config() {
-        assert_eq!(train_error(|c| c.robot = "hexapode".into()).key, "robot");
-        let e = train_error(|c| c.terrain = "terrains/missing.toml".into());
+        assert_eq!(
+            invalid_after::<TrainConfig>(|c| c.robot = "hexapode".into()).key,
+            "robot"
+        );
+        let e = invalid_after::<TrainConfig>(|c| c.terrain = "terrains/missing.toml".into());
         assert_eq!(e.key, "terrain");
         assert!(e.reason.starts_with("terrains/missing.toml"), "{e}");
         let preset =
             std::env::temp_dir().join(format!("gaitforge-bad-preset-{}.toml", std::process::id()));
         std::fs::write(&preset, "levels = 0\n").unwrap();
-        let e = train_error(|c| c.terrain = preset.display().to_string());
+        let e = invalid_after::<TrainConfig>(|c| c.terrain = preset.display().to_string());
         assert_eq!(e.key, "terrain");
         assert!(
             e.reason.contains("key `levels`: 0 must be at least 1"),

@@ -78,7 +78,7 @@ impl Validate for AmpConfig {
         ] {
             check::non_negative(key, coef)?;
         }
-        check::count("replay_capacity", self.replay_capacity, 1..=usize::MAX)?;
+        check::at_least_one("replay_capacity", self.replay_capacity)?;
         check::positive("normalizer_clip", self.normalizer_clip)?;
         check::positive("normalizer_eps", self.normalizer_eps)?;
         self.adam.validate_within("adam")?;

@@ -98,12 +98,8 @@ impl Validate for StudentConfig {
         check::widths("low_level_hidden", &self.low_level_hidden, MAX_WIDTH)?;
         check::non_negative("reconstruction_coef", self.reconstruction_coef)?;
         check::non_negative("imitation_coef", self.imitation_coef)?;
-        check::count(
-            "num_learning_epochs",
-            self.num_learning_epochs,
-            1..=usize::MAX,
-        )?;
-        check::count("num_mini_batches", self.num_mini_batches, 1..=usize::MAX)?;
+        check::at_least_one("num_learning_epochs", self.num_learning_epochs)?;
+        check::at_least_one("num_mini_batches", self.num_mini_batches)?;
         check::positive("learning_rate", self.learning_rate)?;
         check::non_negative("max_grad_norm", self.max_grad_norm)?;
         self.adam.validate_within("adam")?;
