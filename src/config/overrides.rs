@@ -66,9 +66,17 @@ pub fn load_toml_with_overrides<T: DeserializeOwned + Validate>(
         path: label,
         message: e.to_string(),
     })?;
-    config
-        .validate()
-        .map_err(|e| ConfigError::invalid(path.to_path_buf(), e))?;
+    config.validate().map_err(|e| {
+        // Point at the command line when the bad value came from there.
+        let set = overrides
+            .iter()
+            .rfind(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == e.key));
+        let e = match set {
+            Some(o) => e.hint(format_args!("from --set {o}")),
+            None => e,
+        };
+        ConfigError::invalid(path.to_path_buf(), e)
+    })?;
     Ok(config)
 }
 
@@ -212,7 +220,10 @@ mod tests {
             .to_string();
         assert_eq!(
             err,
-            format!("{}: key `inner.rate`: -2 must be positive", path.display())
+            format!(
+                "{}: key `inner.rate`: -2 must be positive (from --set inner.rate=-2)",
+                path.display()
+            )
         );
         let base: Outer = load_toml_with_overrides(&path, &[]).unwrap();
         assert_eq!(base.inner.rate, 1.5);
