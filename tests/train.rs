@@ -245,9 +245,9 @@ fn edit_metadata(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
 #[test]
 fn a_bad_metadata_value_is_named_with_its_file_and_key() {
     let dir = run_dir("bad-meta");
-    train(&tiny(0), &dir, &quiet(false), &AtomicBool::new(false)).unwrap();
+    train(&tiny(1), &dir, &quiet(false), &AtomicBool::new(false)).unwrap();
     let file = dir.join(CHECKPOINT_FILE);
-    assert_eq!(read_training_metadata(&file).unwrap().iteration, 0);
+    assert_eq!(read_training_metadata(&file).unwrap().iteration, 1);
     type Edit = fn(&mut serde_json::Value);
     let cases: [(&str, Edit); 3] = [
         ("config", |m| m["config"]["iterations"] = "many".into()),

@@ -14,7 +14,7 @@ use crate::env::{EnvConfig, ObsBlock, ObsLayout, ObsShape};
 use crate::nn::gaussian::DiagGaussian;
 use crate::nn::init::standard_normal;
 use crate::rl::{ActWorkspace, ActorCritic, ActorCriticConfig, Ppo, RolloutStorage};
-use crate::robot::{Robot, find_robot_config};
+use crate::robot::{RobotConfig, find_robot_config};
 use crate::terrain::{HeightScan, ScanConfig};
 use crate::train::TrainConfig;
 
@@ -50,8 +50,8 @@ pub fn stage2_config() -> TrainConfig {
 /// Some(critic obs), dof)` with the robot's observation layouts.
 pub fn training_network(cfg: &TrainConfig) -> anyhow::Result<ActorCritic> {
     let path = find_robot_config(&cfg.robot)?;
-    let robot =
-        Robot::load(&path).with_context(|| format!("bench learner: robot {}", cfg.robot))?;
+    let robot = RobotConfig::from_path(&path)
+        .with_context(|| format!("bench learner: robot {}", cfg.robot))?;
     // The default scan grid: the presets have no terrain file.
     let scan = HeightScan::new(&ScanConfig::default());
     let shape = ObsShape {
@@ -60,22 +60,14 @@ pub fn training_network(cfg: &TrainConfig) -> anyhow::Result<ActorCritic> {
     };
     let obs_dim = ObsLayout::new(&shape, &cfg.env.actor_obs).size;
     let critic_dim = ObsLayout::new(&shape, &cfg.env.critic_obs).size;
-    if let Some(enc) = &cfg.policy.encoders {
-        let end = [enc.terrain.input, enc.privileged.input, enc.proprio]
-            .iter()
-            .map(|s| s.end())
-            .max()
-            .unwrap_or(0);
-        anyhow::ensure!(
-            end <= obs_dim,
-            "bench learner: the encoders read up to {end} values of a {obs_dim}-value observation"
-        );
-    }
+    cfg.policy
+        .validate_inputs(obs_dim)
+        .context("bench learner: the preset's encoders")?;
     Ok(ActorCritic::new(
         &cfg.policy,
         obs_dim,
         Some(critic_dim),
-        robot.dof(),
+        robot.joints.len(),
     ))
 }
 

@@ -16,13 +16,13 @@ use crate::train::{
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointPolicyError {
     #[error(transparent)]
-    Checkpoint(#[from] TrainingCheckpointError),
+    Checkpoint(#[from] Box<TrainingCheckpointError>),
     #[error("{}: the checkpoint's robot `{robot}`: {source}", file.display())]
     Robot {
         file: PathBuf,
         robot: String,
         #[source]
-        source: RobotError,
+        source: Box<RobotError>,
     },
 }
 
@@ -48,18 +48,18 @@ impl CheckpointPolicy {
     /// Loads the actor-critic of a checkpoint file or run folder.
     pub fn load(path: &Path) -> Result<CheckpointPolicy, CheckpointPolicyError> {
         let file = checkpoint_file(path);
-        let meta = read_training_metadata(&file)?;
+        let meta = read_training_metadata(&file).map_err(Box::new)?;
         let robot = &meta.config.robot;
         let actions = Robot::load(robot_config_path(robot))
             .map_err(|source| CheckpointPolicyError::Robot {
                 file: file.clone(),
                 robot: robot.clone(),
-                source,
+                source: Box::new(source),
             })?
             .dof();
         let (actor, critic) = (&meta.observation_layout, &meta.critic_layout);
         let mut ac = ActorCritic::new(&meta.config.policy, actor.size, Some(critic.size), actions);
-        load_policy_checkpoint(&file, &mut ac)?;
+        load_policy_checkpoint(&file, &mut ac).map_err(Box::new)?;
         Ok(CheckpointPolicy {
             tape: ac.tape(1),
             ac,

@@ -2,25 +2,34 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::EnvConfig;
+use crate::config::{InvalidValue, Validate, check};
+use crate::env::{EnvConfig, ObsLayout, ObsShape};
 use crate::rl::{ActorCriticConfig, PpoConfig};
+use crate::robot::{RobotConfig, robot_config_path};
+use crate::terrain::{HeightScan, ScanConfig, TerrainConfig};
+
+/// The most worker threads a config may ask for.
+pub const MAX_THREADS: usize = 1024;
 
 /// A training run: robot, terrain, iterations, and the env, PPO and network settings. Every key
 /// has a default; `configs/hexapod_stage1.toml` documents each one.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
-    /// Robot config (TOML) path or built-in name.
+    /// Robot config (TOML) path or built-in name; must name an existing file or robot.
     pub robot: String,
-    /// Terrain preset; empty = the robot's flat floor.
+    /// Terrain preset; empty = the robot's flat floor. The preset is read and validated with
+    /// the config.
     pub terrain: String,
-    /// PPO iterations (each collects `ppo.num_steps_per_env` steps of every env, then updates).
+    /// PPO iterations (each collects `ppo.num_steps_per_env` steps of every env, then updates);
+    /// at least 1.
     pub iterations: usize,
-    /// Worker threads for the envs and the learner (0 = all cores).
+    /// Worker threads for the envs and the learner (0 = all cores; at most 1024).
     pub threads: usize,
     /// Seed of the policy's sampling, the minibatch shuffles and (via `env.seed`) the envs.
     pub seed: u64,
-    /// Write a checkpoint every this many iterations (and at the end).
+    /// Write a checkpoint every this many iterations (and at the end); at least 1. Set it to
+    /// `iterations` for a final checkpoint only.
     pub checkpoint_every: usize,
     /// Start every env at a random point of its first episode (rsl_rl's
     /// `init_at_random_ep_len`), so resets spread over the iterations instead of every env
@@ -52,5 +61,140 @@ impl TrainConfig {
     /// The terrain preset, when one is set.
     pub fn terrain_path(&self) -> Option<PathBuf> {
         (!self.terrain.is_empty()).then(|| PathBuf::from(&self.terrain))
+    }
+}
+
+impl Validate for TrainConfig {
+    /// Checks every key, the sub-tables and the keys that depend on each other; reads the
+    /// terrain preset (and validates it) and checks that the robot config exists, so that a
+    /// run fails here rather than after its folder is made.
+    fn validate(&self) -> Result<(), InvalidValue> {
+        check::at_least_one("iterations", self.iterations)?;
+        check::count("threads", self.threads, 0..=MAX_THREADS)
+            .map_err(|e| e.hint("0 uses all cores"))?;
+        check::at_least_one("checkpoint_every", self.checkpoint_every).map_err(|e| {
+            e.hint(format_args!(
+                "for a final checkpoint only, set it to iterations = {}",
+                self.iterations
+            ))
+        })?;
+        self.env.validate_within("env")?;
+        self.ppo.validate_within("ppo")?;
+        self.policy.validate_within("policy")?;
+        self.ppo
+            .validate_rollout(self.env.num_envs)
+            .map_err(|e| e.within("ppo"))?;
+        if !robot_config_path(&self.robot).is_file() {
+            return Err(InvalidValue::new(
+                "robot",
+                format!(
+                    "{:?} is neither a robot config file nor a built-in robot (see `gaitforge robots`)",
+                    self.robot
+                ),
+            ));
+        }
+        let robot = RobotConfig::from_path(&robot_config_path(&self.robot))
+            .map_err(|e| InvalidValue::new("robot", e.to_string()))?;
+        let scan = match self.terrain_path() {
+            Some(preset) => {
+                TerrainConfig::from_path(&preset)
+                    .map_err(|e| InvalidValue::new("terrain", e.to_string()))?
+                    .scan
+            }
+            None => ScanConfig::default(),
+        };
+        let scan = HeightScan::new(&scan);
+        let shape = ObsShape {
+            robot: &robot,
+            scan: &scan,
+        };
+        let actor = ObsLayout::new(&shape, &self.env.actor_obs);
+        self.policy
+            .validate_inputs(actor.size)
+            .map_err(|e| e.within("policy").hint(describe_layout(&actor)))?;
+        Ok(())
+    }
+}
+
+/// `proprio 0..60, commands 60..63, ...`: where each block of a layout sits.
+fn describe_layout(layout: &ObsLayout) -> String {
+    let spans: Vec<String> = layout
+        .blocks
+        .iter()
+        .map(|b| format!("{} {}..{}", b.block.name(), b.offset, b.range().end))
+        .collect();
+    format!("the actor observation is {}", spans.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::invalid_after;
+
+    #[test]
+    fn run_keys_and_sub_tables_are_checked_with_their_prefix() {
+        assert_eq!(TrainConfig::default().validate(), Ok(()));
+        type Edit = fn(&mut TrainConfig);
+        let cases: [(Edit, &str, &str); 6] = [
+            (|c| c.iterations = 0, "iterations", "0 must be at least 1"),
+            (
+                |c| c.checkpoint_every = 0,
+                "checkpoint_every",
+                "0 must be at least 1 (for a final checkpoint only, set it to iterations = 300)",
+            ),
+            (
+                |c| c.threads = MAX_THREADS + 1,
+                "threads",
+                "1025 is over the limit of 1024 (0 uses all cores)",
+            ),
+            (
+                |c| c.env.decimation = 0,
+                "env.decimation",
+                "0 must be at least 1",
+            ),
+            (|c| c.ppo.gamma = 1.5, "ppo.gamma", "1.5 is outside [0, 1]"),
+            (
+                |c| c.policy.init_noise_std = 0.0,
+                "policy.init_noise_std",
+                "0 must be positive",
+            ),
+        ];
+        for (edit, key, reason) in cases {
+            let e = invalid_after(edit);
+            assert_eq!((e.key.as_str(), e.reason.as_str()), (key, reason));
+        }
+        let e = invalid_after::<TrainConfig>(|c| {
+            c.env.num_envs = 2;
+            c.ppo.num_steps_per_env = 3;
+            c.ppo.num_mini_batches = 7;
+        });
+        assert_eq!(e.key, "ppo.num_mini_batches");
+        assert!(e.reason.contains("2 x 3 = 6 samples"), "{e}");
+    }
+
+    #[test]
+    fn the_robot_and_the_terrain_preset_are_checked_with_the_config() {
+        assert_eq!(
+            invalid_after::<TrainConfig>(|c| c.robot = "hexapode".into()).key,
+            "robot"
+        );
+        let e = invalid_after::<TrainConfig>(|c| c.terrain = "terrains/missing.toml".into());
+        assert_eq!(e.key, "terrain");
+        assert!(e.reason.starts_with("terrains/missing.toml"), "{e}");
+        let preset =
+            std::env::temp_dir().join(format!("gaitforge-bad-preset-{}.toml", std::process::id()));
+        std::fs::write(&preset, "levels = 0\n").unwrap();
+        let e = invalid_after::<TrainConfig>(|c| c.terrain = preset.display().to_string());
+        assert_eq!(e.key, "terrain");
+        assert!(
+            e.reason.contains("key `levels`: 0 must be at least 1"),
+            "{e}"
+        );
+        std::fs::remove_file(&preset).unwrap();
+        let ok = TrainConfig {
+            terrain: "terrains/curriculum.toml".into(),
+            ..TrainConfig::default()
+        };
+        assert_eq!(ok.validate(), Ok(()));
     }
 }

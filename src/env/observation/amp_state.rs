@@ -7,7 +7,7 @@ use super::{ObsInput, ObsShape, ObsWriter};
 pub(super) const NAME: &str = "amp_state";
 
 pub(super) fn slots(shape: &ObsShape) -> Vec<String> {
-    let joints = &shape.robot.config.joints;
+    let joints = &shape.robot.joints;
     [
         per(joints, "q"),
         per(joints, "qdot"),

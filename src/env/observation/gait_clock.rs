@@ -8,7 +8,7 @@ use super::{ObsInput, ObsShape, ObsWriter};
 pub(super) const NAME: &str = "gait_clock";
 
 pub(super) fn slots(shape: &ObsShape) -> Vec<String> {
-    let feet = &shape.robot.config.feet;
+    let feet = &shape.robot.feet;
     [per(feet, "clock_sin"), per(feet, "clock_cos")].concat()
 }
 

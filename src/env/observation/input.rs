@@ -2,14 +2,15 @@ use super::super::config::ObsConfig;
 use super::super::gait::GaitClock;
 use super::super::randomization::{GainDraw, ModelVariant};
 use super::super::robot_state::RobotState;
-use crate::robot::Robot;
+use crate::robot::{Robot, RobotConfig};
 use crate::terrain::{GroundHeight, HeightScan};
 
-/// What block sizes and slot names depend on: the robot (joints, feet, penalized bodies) and
-/// the height-scan grid of the terrain it walks on.
+/// What block sizes and slot names depend on: the robot config's joint, foot and
+/// penalized-body lists, and the height-scan grid of the terrain it walks on. Neither needs a
+/// model, so a config is checked against its layout before anything is built.
 #[derive(Clone, Copy)]
 pub struct ObsShape<'a> {
-    pub robot: &'a Robot,
+    pub robot: &'a RobotConfig,
     pub scan: &'a HeightScan,
 }
 

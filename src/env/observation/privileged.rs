@@ -8,7 +8,7 @@ use super::{ObsInput, ObsShape, ObsWriter};
 pub(super) const NAME: &str = "privileged";
 
 pub(super) fn slots(shape: &ObsShape) -> Vec<String> {
-    let config = &shape.robot.config;
+    let config = shape.robot;
     [
         xyz("base_lin_vel"),
         vec!["friction".into()],

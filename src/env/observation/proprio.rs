@@ -6,7 +6,7 @@ use super::{ObsInput, ObsShape, ObsWriter};
 pub(super) const NAME: &str = "proprio";
 
 pub(super) fn slots(shape: &ObsShape) -> Vec<String> {
-    let joints = &shape.robot.config.joints;
+    let joints = &shape.robot.joints;
     [
         xyz("base_ang_vel"),
         xyz("projected_gravity"),
