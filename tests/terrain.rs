@@ -641,11 +641,24 @@ fn png_renders() {
     )
     .unwrap();
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
-    let reader = decoder.read_info().unwrap();
+    let mut reader = decoder.read_info().unwrap();
     assert_eq!(
         (reader.info().width as usize, reader.info().height as usize),
         (w, h)
     );
+    let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+    reader.next_frame(&mut rgb).unwrap();
+    // The title "test" is white text at the top left on the dark background ([28, 28, 32]):
+    // its strip (rows 0..30, columns 0..60) holds bright glyph pixels, the strip's right end
+    // (columns w - 30 .. w) none.
+    let bright = |x0: usize, x1: usize| {
+        (0..30)
+            .flat_map(|y| (x0..x1).map(move |x| 3 * (y * w + x)))
+            .filter(|&i| rgb[i] > 200 && rgb[i + 1] > 200 && rgb[i + 2] > 200)
+            .count()
+    };
+    assert!(bright(0, 60) > 20, "title pixels {}", bright(0, 60));
+    assert_eq!(bright(w - 30, w), 0);
     std::fs::remove_file(&path).ok();
 }
 

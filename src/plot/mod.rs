@@ -1,10 +1,13 @@
-//! Figures as PNG files with no plotting crate: an RGB canvas, a built-in bitmap font, and
-//! chart axes with nice ticks. Terrain maps, gait diagrams and tracking plots draw on these.
+//! Figures as PNG files: `plotters` draws on an in-memory RGB raster with an embedded TrueType
+//! font (the same pixels on every machine, no system fonts), and the raster is written as a PNG
+//! that appears whole or not at all.
 
-mod axes;
-mod canvas;
+mod error;
 mod font;
+mod legend;
+mod raster;
 
-pub use axes::{Axes, nice_ticks};
-pub use canvas::{Canvas, PlotError, Rgb, temp_path};
-pub use font::{draw_text, text_height, text_width};
+pub use error::PlotError;
+pub use font::{FONT_FAMILY, ensure_font, text_size, text_style};
+pub use legend::{LegendEntry, Swatch, draw_legend};
+pub use raster::{Area, DrawError, Raster, Rgb, rgb};

@@ -3,7 +3,18 @@
 use std::path::Path;
 
 use super::{HeightGrid, TerrainError, TerrainType};
-use crate::plot::{Canvas, PlotError, text_height, text_width};
+use plotters::element::{Rectangle, Text};
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{Color, RGBAColor};
+
+use crate::plot::{PlotError, Raster, Rgb, text_size, text_style};
+
+const BACKGROUND: Rgb = [28, 28, 32];
+const TEXT: Rgb = [230, 230, 230];
+const TITLE: Rgb = [255, 255, 255];
+/// Label heights, px: type, level and scale labels; tile values on small tiles.
+const TEXT_SIZE: f64 = 16.0;
+const SMALL_TEXT_SIZE: f64 = 12.0;
 
 /// PNG options.
 #[derive(Debug, Clone)]
@@ -36,16 +47,16 @@ fn colour(t: f64) -> [f64; 3] {
 }
 
 fn label_of(kind: TerrainType) -> String {
-    kind.name().replace('_', " ").to_uppercase()
+    kind.name().replace('_', " ")
 }
 
 fn value_text(kind: TerrainType, value: f64) -> Option<String> {
     match kind {
         TerrainType::Flat => None,
         TerrainType::Slope | TerrainType::RoughSlope => Some(format!("{value:.1}\u{b0}")),
-        TerrainType::Waves => Some(format!("A {value:.3} M")),
-        TerrainType::Discrete => Some(format!("H {value:.3} M")),
-        _ => Some(format!("STEP {value:.3} M")),
+        TerrainType::Waves => Some(format!("amplitude {value:.3} m")),
+        TerrainType::Discrete => Some(format!("height {value:.3} m")),
+        _ => Some(format!("step {value:.3} m")),
     }
 }
 
@@ -77,28 +88,28 @@ pub fn render_png(
     let (lo, hi) = (lo as f64, hi as f64);
     let span = (hi - lo).max(1e-6);
 
-    let scale = 2;
-    let line = text_height(scale) + 8;
-    let left = grid
-        .spec()
-        .column_types
-        .iter()
-        .map(|&k| text_width(&label_of(k), scale))
-        .max()
-        .unwrap_or(0)
-        + 24;
+    let size = |t: &str, px: f64| -> Result<usize, TerrainError> {
+        Ok(text_size(t, px).map_err(|e| image_error(path, e))?.0 as usize)
+    };
+    let line = (TEXT_SIZE * 1.5).round() as usize;
+    let mut left = 0;
+    for &k in &grid.spec().column_types {
+        left = left.max(size(&label_of(k), TEXT_SIZE)?);
+    }
+    let left = left + 24;
     let top = 2 * line + 8;
     let bottom = 2 * line + 16;
     let right = 16;
     let px_t = format!(
-        "1 PX = {:.3} M, CELL {:.3} M, +X = LEVEL, +Y = TYPE",
+        "1 px = {:.3} m, cell {:.3} m, +x = level, +y = type",
         f as f64 * h,
         h
     );
     let bar_w = mw.min(400);
-    let w = (left + mw + right).max(left + bar_w + 30 + text_width(&px_t, scale) + right);
+    let w = (left + mw + right).max(left + bar_w + 30 + size(&px_t, TEXT_SIZE)? + right);
     let ih = top + mh + bottom;
-    let mut img = Canvas::new(w, ih, [28, 28, 32]);
+    let mut img = Raster::new(w as u32, ih as u32, BACKGROUND);
+    let put = |img: &mut Raster, x: usize, y: usize, c: Rgb| img.set(x as i64, y as i64, c);
 
     // Shaded relief: Lambert light from the upper left of the image (-x, +y), 45 degrees up.
     let light = {
@@ -116,11 +127,11 @@ pub fn render_png(
             let c = colour((z[j * mw + i] - lo) / span);
             let k = 0.30 + 0.85 * shade;
             let px = c.map(|v| ((v * k).clamp(0.0, 1.0) * 255.0).round() as u8);
-            img.set(left + i, top + (mh - 1 - j), px);
+            put(&mut img, left + i, top + (mh - 1 - j), px);
         }
     }
 
-    // Tile boundaries, spawn origins, labels.
+    // Tile boundaries, spawn origins.
     let spec = grid.spec();
     let (n, b) = (spec.tile_cells, spec.border_cells);
     let to_px = |cells: usize| cells / f;
@@ -131,20 +142,20 @@ pub fn render_png(
     for level in 0..=spec.levels {
         let x = left + to_px(b + level * n);
         for y in gy_lo..=gy_hi {
-            img.blend(x, y, [0, 0, 0], 0.6);
+            img.blend(x as i64, y as i64, [0, 0, 0], 0.6);
         }
     }
     for column in 0..=spec.column_types.len() {
         let y = grid_y(b + column * n);
         for x in grid_x0..=grid_x1 {
-            img.blend(x, y, [0, 0, 0], 0.6);
+            img.blend(x as i64, y as i64, [0, 0, 0], 0.6);
         }
     }
     let o = grid.origin();
     for t in grid.tiles() {
         let i = ((t.origin[0] - o[0]) / h).round() as usize / f;
         let j = ((t.origin[1] - o[1]) / h).round() as usize / f;
-        let (cx, cy) = (left + i, top + mh - 1 - j);
+        let (cx, cy) = ((left + i) as i64, (top + mh - 1 - j) as i64);
         for dy in -3i64..=3 {
             for dx in -3i64..=3 {
                 let r2 = dx * dx + dy * dy;
@@ -155,61 +166,97 @@ pub fn render_png(
                 } else {
                     continue;
                 };
-                img.set((cx as i64 + dx) as usize, (cy as i64 + dy) as usize, c);
+                img.set(cx + dx, cy + dy, c);
             }
         }
-        if let Some(text) = value_text(t.kind, t.value) {
-            let x = left + to_px(b + t.level * n) + 6;
-            let y = grid_y(b + (t.column + 1) * n) + 6;
-            img.label(&text, x, y, 1 + (n / f >= 120) as usize);
-        }
     }
-    for level in 0..spec.levels {
-        let text = format!("L{level}");
-        let cx = left + to_px(b + level * n + n / 2);
-        img.text(
-            &text,
-            cx - text_width(&text, scale) / 2,
-            line + 4,
-            scale,
-            [230, 230, 230],
-        );
-    }
-    for (column, &kind) in spec.column_types.iter().enumerate() {
-        let text = label_of(kind);
-        let cy = grid_y(b + column * n + n / 2);
-        let x = left - 12 - text_width(&text, scale);
-        img.text(
-            &text,
-            x,
-            cy - text_height(scale) / 2,
-            scale,
-            [230, 230, 230],
-        );
-    }
-    img.text(&opts.title.to_uppercase(), 12, 6, scale, [255, 255, 255]);
-    // Legend: colour bar and scale.
+    // Colour bar.
     let bar_y = top + mh + 12;
     for x in 0..bar_w {
         let c = colour(x as f64 / (bar_w - 1).max(1) as f64).map(|v| (v * 255.0).round() as u8);
         for y in bar_y..bar_y + 12 {
-            img.set(left + x, y, c);
+            put(&mut img, left + x, y, c);
         }
     }
-    let lo_t = format!("{lo:.2} M");
-    let hi_t = format!("{hi:.2} M");
-    img.text(&lo_t, left, bar_y + 18, scale, [230, 230, 230]);
-    img.text(
-        &hi_t,
-        left + bar_w - text_width(&hi_t, scale),
-        bar_y + 18,
-        scale,
-        [230, 230, 230],
-    );
-    img.text(&px_t, left + bar_w + 30, bar_y + 2, scale, [230, 230, 230]);
 
-    img.write_png(path).map_err(|e| match e {
-        PlotError::Write { path, reason } => TerrainError::Image { path, reason },
-    })?;
+    // Text: tile values on translucent boxes, level and type labels, title, scale.
+    let tile_size = if n / f >= 120 {
+        TEXT_SIZE
+    } else {
+        SMALL_TEXT_SIZE
+    };
+    img.draw(path, |area| {
+        let at = |x: usize, y: usize| (x as i32, y as i32);
+        for t in grid.tiles() {
+            let Some(text) = value_text(t.kind, t.value) else {
+                continue;
+            };
+            let x = left + to_px(b + t.level * n) + 6;
+            let y = grid_y(b + (t.column + 1) * n) + 6;
+            let style = text_style(tile_size, TEXT);
+            let (tw, th) = area.estimate_text_size(&text, &style)?;
+            let (x0, y0) = at(x, y);
+            area.draw(&Rectangle::new(
+                [(x0 - 4, y0 - 3), (x0 + tw as i32 + 4, y0 + th as i32 + 3)],
+                RGBAColor(0, 0, 0, 0.55).filled(),
+            ))?;
+            area.draw(&Text::new(text, (x0, y0), style))?;
+        }
+        let centred = text_style(TEXT_SIZE, TEXT).pos(Pos::new(HPos::Center, VPos::Center));
+        for level in 0..spec.levels {
+            let cx = left + to_px(b + level * n + n / 2);
+            area.draw(&Text::new(
+                format!("L{level}"),
+                at(cx, line + 4 + line / 2),
+                centred.clone(),
+            ))?;
+        }
+        let right_aligned = text_style(TEXT_SIZE, TEXT).pos(Pos::new(HPos::Right, VPos::Center));
+        for (column, &kind) in spec.column_types.iter().enumerate() {
+            let cy = grid_y(b + column * n + n / 2);
+            area.draw(&Text::new(
+                label_of(kind),
+                at(left - 12, cy),
+                right_aligned.clone(),
+            ))?;
+        }
+        area.draw(&Text::new(
+            opts.title.clone(),
+            (12, 8),
+            text_style(TEXT_SIZE, TITLE),
+        ))?;
+        let plain = text_style(TEXT_SIZE, TEXT);
+        area.draw(&Text::new(
+            format!("{lo:.2} m"),
+            at(left, bar_y + 18),
+            plain.clone(),
+        ))?;
+        let right_top = plain.pos(Pos::new(HPos::Right, VPos::Top));
+        area.draw(&Text::new(
+            format!("{hi:.2} m"),
+            at(left + bar_w, bar_y + 18),
+            right_top,
+        ))?;
+        area.draw(&Text::new(
+            px_t.clone(),
+            at(left + bar_w + 30, bar_y),
+            text_style(TEXT_SIZE, TEXT),
+        ))
+    })
+    .map_err(|e| image_error(path, e))?;
+    img.write_png(path).map_err(|e| image_error(path, e))?;
     Ok((w, ih))
+}
+
+/// A figure error as the terrain's own, naming the file.
+fn image_error(path: &Path, e: PlotError) -> TerrainError {
+    match e {
+        PlotError::Write { path, reason } | PlotError::Draw { path, reason } => {
+            TerrainError::Image { path, reason }
+        }
+        PlotError::Font { .. } => TerrainError::Image {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        },
+    }
 }
