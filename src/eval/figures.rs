@@ -562,7 +562,7 @@ fn draw_velocity_tracking(
                 y: value_range(cmd.iter().chain(&meas).copied()),
                 time_label: k == names.len() - 1,
                 y_desc: Some(name),
-                y_ticks: 5,
+                y_ticks: 8,
             };
             let area = band(root, y, heights[k]);
             y += heights[k] + gap;
