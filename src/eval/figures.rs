@@ -6,6 +6,7 @@ use std::ops::Range;
 use std::path::Path;
 
 use plotters::backend::BitMapBackend;
+use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::{
     Cartesian2d, ChartBuilder, ChartContext, Color, LineSeries, PathElement, Rectangle,
@@ -91,19 +92,14 @@ struct AxesSpec<'s> {
     y_ticks: usize,
 }
 
-/// Decimals that tell apart ticks about `span / ticks` apart (steps of 1, 2 or 5 x 10^k).
-fn decimals(span: f64, ticks: usize) -> usize {
-    if !(span > 0.0) || ticks == 0 {
-        return 1;
+/// Decimals that tell apart the ticks plotters puts on `range` when asked for at most `ticks`
+/// labels (the mesh's own key points, so the labels match the ticks drawn).
+fn tick_decimals(range: (f64, f64), ticks: usize) -> usize {
+    let points = RangedCoordf64::from(range.0..range.1).key_points(BoldPoints(ticks));
+    match points.as_slice() {
+        [a, b, ..] if b > a => (-(b - a).log10().floor()).max(0.0) as usize,
+        _ => 1,
     }
-    let raw = span / ticks as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw * (1.0 - 1e-9))
-        .unwrap_or(10.0 * mag);
-    (-step.log10().floor()).max(0.0) as usize
 }
 
 /// A segment's display name: "sideways_left" -> "Sideways left".
@@ -181,8 +177,8 @@ fn chart<'a, 'b>(area: &'a Area<'b>, spec: &AxesSpec<'_>) -> Result<Chart<'a, 'b
 
 /// The chart's mesh: light grid at the ticks, thin black axes, tick labels and axis labels.
 fn mesh(chart: &mut Chart<'_, '_>, spec: &AxesSpec<'_>) -> Result<(), DrawError> {
-    let xd = decimals(spec.x.1 - spec.x.0, X_TICKS);
-    let yd = decimals(spec.y.1 - spec.y.0, spec.y_ticks);
+    let xd = tick_decimals(spec.x, X_TICKS);
+    let yd = tick_decimals(spec.y, spec.y_ticks);
     let x_fmt = move |v: &f64| format!("{v:.xd$}");
     let y_fmt = move |v: &f64| format!("{:.yd$}", if v.abs() < 1e-12 { 0.0 } else { *v });
     let mut mesh = chart.configure_mesh();
@@ -815,9 +811,12 @@ mod tests {
 
     #[test]
     fn tick_decimals_follow_the_step() {
-        assert_eq!(decimals(16.0, 16), 0);
-        assert_eq!(decimals(2.0, 16), 1);
-        assert_eq!(decimals(1.1, 5), 1);
-        assert_eq!(decimals(0.06, 5), 2);
+        // Steps of 1, 2 or 5 x 10^k: 0..16 s in at most 16 labels is a step of 1 or 2 s.
+        assert_eq!(tick_decimals((0.0, 16.0), 16), 0);
+        assert_eq!(tick_decimals((0.0, 8.0), 16), 0);
+        // 1 .. 3 s: steps of 0.1 or 0.2 s.
+        assert_eq!(tick_decimals((1.0, 3.0), 16), 1);
+        // A 0.06-wide range in at most 8 labels: steps of 0.01.
+        assert_eq!(tick_decimals((-0.03, 0.03), 8), 2);
     }
 }
