@@ -55,12 +55,28 @@ impl AtomicFile {
         self.tmp.path()
     }
 
-    /// Flushes the temporary file to disk and renames it over the target.
+    /// Flushes the temporary file to disk and renames it over the target. The file gets the
+    /// target's permissions if it existed, else the usual `rw-r--r--` (a temporary file starts
+    /// private to its owner).
     pub fn commit(self) -> std::io::Result<()> {
+        #[cfg(unix)]
+        {
+            let permissions = match std::fs::metadata(&self.path) {
+                Ok(old) => old.permissions(),
+                Err(_) => default_permissions(),
+            };
+            self.tmp.as_file().set_permissions(permissions)?;
+        }
         self.tmp.as_file().sync_all()?;
         self.tmp.persist(&self.path).map_err(|e| e.error)?;
         Ok(())
     }
+}
+
+#[cfg(unix)]
+fn default_permissions() -> std::fs::Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::Permissions::from_mode(0o644)
 }
 
 impl Write for AtomicFile {
@@ -112,6 +128,12 @@ mod tests {
         let path = dir.path().join("a.txt");
         write_atomic(&path, b"one").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"one");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(&path).unwrap().permissions().mode();
+            assert_eq!(mode & 0o777, 0o644, "a new file is readable by all");
+        }
 
         let mut f = AtomicFile::create(&path).unwrap();
         f.write_all(b"two").unwrap();
