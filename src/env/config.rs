@@ -71,14 +71,17 @@ pub struct ObsConfig {
     pub dof_pos_scale: f64,
     /// Scale of qdot.
     pub dof_vel_scale: f64,
-    /// Scale of the height scan.
+    /// Not read: the height scan's scale is the terrain preset's `[scan] scale` (its
+    /// `legged_gym` mode). Kept so that configs and checkpoints that name it still load.
     pub height_scale: f64,
     /// Add uniform noise to the actor's proprioception and scan.
     pub noise: bool,
     /// Multiplies every noise amplitude below.
     pub noise_level: f64,
-    /// Noise amplitudes in observation units before scaling.
+    /// Not read: the base linear velocity is observed only in the noise-free privileged block.
+    /// Kept so that configs and checkpoints that name it still load.
     pub noise_lin_vel: f64,
+    /// Noise amplitudes in observation units before scaling.
     pub noise_ang_vel: f64,
     pub noise_gravity: f64,
     pub noise_dof_pos: f64,
