@@ -184,7 +184,7 @@ fn shipped_checkpoints_load_and_metrics_keep_their_header() {
 
         let dir = run_dir(&format!("shipped-{policy}"));
         let mut cfg = meta.config.clone();
-        (cfg.iterations, cfg.env.num_envs, cfg.threads) = (0, 2, 1);
+        (cfg.iterations, cfg.env.num_envs, cfg.threads) = (1, 2, 1);
         train(&cfg, &dir, &quiet(false), &AtomicBool::new(false)).unwrap();
         let fresh = read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap();
         check_layouts(

@@ -23,6 +23,7 @@ use super::run_state::RunState;
 use super::stage::{PlainPpo, Stage};
 use super::update::Learner;
 use crate::atomic_write::remove_stale_temp_files;
+use crate::config::Validate;
 use crate::env::VecEnv;
 use crate::rl::{ActorCritic, Ppo};
 use crate::robot::robot_config_path;
@@ -64,6 +65,9 @@ pub fn train(
     opts: &RunOptions,
     stop: &AtomicBool,
 ) -> anyhow::Result<TrainOutcome> {
+    // Configs loaded from files are checked at load; one built in code is checked here, before
+    // the run folder exists.
+    cfg.validate().context("the training config")?;
     std::fs::create_dir_all(out_dir)
         .with_context(|| format!("cannot create the run folder {}", out_dir.display()))?;
     let threads = cfg.threads;
