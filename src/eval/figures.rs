@@ -5,7 +5,6 @@
 use std::ops::Range;
 use std::path::Path;
 
-use plotters::backend::BitMapBackend;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::{
@@ -16,7 +15,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::gait_eval::GaitTrace;
 use crate::plot::{
-    Area, DrawError, LegendEntry, PlotError, Raster, Rgb, Swatch, draw_legend, rgb, text_style,
+    Area, DrawError, GlyphBackend, LegendEntry, PlotError, Raster, Rgb, Swatch, draw_legend, rgb,
+    text_style,
 };
 
 const PAPER: Rgb = [255, 255, 255];
@@ -62,7 +62,7 @@ const VELOCITY_PANEL_H: u32 = 150;
 const X_TICKS: usize = 16;
 
 type Chart<'a, 'b> =
-    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+    ChartContext<'a, GlyphBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Where a panel's plotting area landed: pixel ranges (end exclusive) and the data ranges
 /// they show.

@@ -1,5 +1,6 @@
-//! An RGB raster that plotters draws on (through `BitMapBackend::with_buffer_and_format`) and
-//! that is written as an 8-bit PNG through `crate::atomic_write`.
+//! An RGB raster that plotters draws on (through `BitMapBackend::with_buffer_and_format`,
+//! wrapped in [`GlyphBackend`] for text) and that is written as an 8-bit PNG through
+//! `crate::atomic_write`.
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -9,6 +10,7 @@ use plotters::coord::Shift;
 use plotters::drawing::{DrawingArea, DrawingAreaErrorKind, IntoDrawingArea};
 use plotters::style::RGBColor;
 
+use super::backend::GlyphBackend;
 use super::error::PlotError;
 use super::font::ensure_font;
 use crate::atomic_write::AtomicFile;
@@ -22,7 +24,7 @@ pub fn rgb(c: Rgb) -> RGBColor {
 }
 
 /// The whole raster as a plotters drawing area, pixel coordinates from the top-left corner.
-pub type Area<'a> = DrawingArea<BitMapBackend<'a, RGBPixel>, Shift>;
+pub type Area<'a> = DrawingArea<GlyphBackend<'a>, Shift>;
 
 /// What a drawing on an [`Area`] may fail with.
 pub type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
@@ -104,7 +106,7 @@ impl Raster {
         let backend =
             BitMapBackend::<RGBPixel>::with_buffer_and_format(&mut self.rgb, (self.w, self.h))
                 .map_err(|e| fail(e.to_string()))?;
-        let area = backend.into_drawing_area();
+        let area = GlyphBackend::new(backend).into_drawing_area();
         let out = draw(&area).map_err(|e| fail(e.to_string()))?;
         area.present().map_err(|e| fail(e.to_string()))?;
         Ok(out)
