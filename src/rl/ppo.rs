@@ -27,7 +27,8 @@ use crate::nn::clip::clip_grad_norm;
 use crate::nn::shards::{reduce_in_order, shard_range};
 use crate::nn::{Adam, DiagGaussian, Shards};
 
-/// Averages over the minibatches of one update.
+/// Averages over the minibatches of one update. Serialized, these are the update's columns of
+/// `metrics.csv`, in order.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct UpdateStats {
     /// Mean value loss.
@@ -43,9 +44,16 @@ pub struct UpdateStats {
     /// Mean global gradient norm before clipping.
     pub grad_norm: f64,
     /// Learning rate after the update.
+    #[serde(serialize_with = "widened")]
     pub learning_rate: f32,
     /// Minibatch steps taken.
+    #[serde(skip)]
     pub steps: usize,
+}
+
+/// An f32 written as the f64 it widens to, like the other float columns.
+fn widened<S: serde::Serializer>(value: &f32, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(f64::from(*value))
 }
 
 /// One shard's accumulators.

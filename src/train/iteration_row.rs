@@ -5,6 +5,7 @@
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use super::csv_record::{RecordError, to_record};
+use crate::rl::UpdateStats;
 
 /// The metrics of one PPO iteration, in column order.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
@@ -25,13 +26,9 @@ pub struct IterationRow {
     pub terminations: usize,
     pub timeouts: usize,
     pub physics_blowups: usize,
-    pub value_loss: f64,
-    pub surrogate_loss: f64,
-    pub entropy: f64,
-    pub kl: f64,
-    pub clip_fraction: f64,
-    pub grad_norm: f64,
-    pub learning_rate: f64,
+    /// The PPO update's statistics: value_loss .. learning_rate.
+    #[serde(flatten)]
+    pub update: UpdateStats,
     /// Mean standard deviation of the policy's Gaussian.
     pub action_std: f64,
     /// Per-episode means of each reward term: columns `reward/<term>`.
