@@ -352,7 +352,7 @@ fn a_policy_trained_on_another_scan_grid_is_refused() {
     let err = Driver::new(&mut other, &mut policy).err().expect("refused");
     let text = err.to_string();
     assert!(
-        text.contains("height_scan") && text.contains("187 slots against 117"),
+        text.contains("height_scan") && text.contains("has 187 slots in training, 117 in this env"),
         "{text}"
     );
 }

@@ -7,8 +7,8 @@ use super::policy_source::{PolicySource, builtin_policy, checkpoint_source};
 /// The robot a built-in policy drives when `--robot` is not given.
 pub const DEFAULT_ROBOT: &str = "hexapod";
 
-/// The most worker threads a verb accepts.
-pub const MAX_THREADS: u64 = 1024;
+/// The most worker threads a verb accepts: as many as a training config may ask for.
+pub const MAX_THREADS: u64 = crate::train::MAX_THREADS as u64;
 
 /// `--policy` and `--robot`: the policy a verb drives.
 #[derive(Debug, Clone, Args)]

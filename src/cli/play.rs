@@ -4,13 +4,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Args;
 
 use super::args::PolicyArgs;
 use super::policy_source::PolicySource;
-use crate::env::VecEnv;
-use crate::eval::{PlayConfig, evaluation_config, play};
+use crate::eval::{PlayConfig, play};
 use crate::shipped_files::shipped_path;
 
 #[derive(Debug, Args)]
@@ -49,10 +47,8 @@ pub struct PlayOutcome {
 }
 
 pub fn execute(args: &PlayArgs, mut source: PolicySource) -> anyhow::Result<PlayOutcome> {
-    let cfg = evaluation_config(&source.env);
     let terrain = args.terrain.as_deref().map(shipped_path).transpose()?;
-    let mut env = VecEnv::new(&source.robot_config, terrain.as_deref(), cfg, 1)
-        .with_context(|| format!("building the env for {}", source.name))?;
+    let mut env = source.evaluation_env(terrain.as_deref())?;
     let play_cfg = PlayConfig {
         seconds: args.seconds,
         command: args.command,

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::env::EnvConfig;
-use crate::eval::{CheckpointPolicy, MarchPolicy, Policy, ZeroPolicy};
+use crate::env::{EnvConfig, VecEnv};
+use crate::eval::{CheckpointPolicy, MarchPolicy, Policy, ZeroPolicy, evaluation_config};
 use crate::robot::{Robot, find_robot_config};
 
 /// A policy ready to drive, with what it was trained for.
@@ -21,6 +21,16 @@ pub struct PolicySource {
     pub env: EnvConfig,
     /// A label for logs and file metadata (the checkpoint path, or the built-in's name).
     pub name: String,
+}
+
+impl PolicySource {
+    /// The one-env, noise-free env the policy is driven in (see
+    /// [`crate::eval::evaluation_config`]), on `terrain` or the robot's flat floor.
+    pub fn evaluation_env(&self, terrain: Option<&Path>) -> anyhow::Result<VecEnv> {
+        let cfg = evaluation_config(&self.env);
+        VecEnv::new(&self.robot_config, terrain, cfg, 1)
+            .with_context(|| format!("building the evaluation env for {}", self.name))
+    }
 }
 
 /// Names `--policy` accepts besides a checkpoint.

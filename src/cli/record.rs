@@ -4,13 +4,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Args;
 
 use super::args::PolicyArgs;
 use super::policy_source::PolicySource;
-use crate::env::VecEnv;
-use crate::eval::{RecordConfig, evaluation_config, record_experience};
+use crate::eval::{RecordConfig, record_experience};
 use crate::log::write_experience;
 
 #[derive(Debug, Args)]
@@ -43,9 +41,7 @@ pub struct RecordOutcome {
 /// Records and writes the dataset; errors (nothing written) if the robot fell, unless
 /// `--allow-falls`.
 pub fn execute(args: &RecordArgs, mut source: PolicySource) -> anyhow::Result<RecordOutcome> {
-    let cfg = evaluation_config(&source.env);
-    let mut env = VecEnv::new(&source.robot_config, None, cfg, 1)
-        .with_context(|| format!("building the recording env for {}", source.name))?;
+    let mut env = source.evaluation_env(None)?;
     let rec = RecordConfig {
         warmup_steps: (args.warmup_s.max(0.0) / env.policy_dt()).round() as usize,
         policy_name: source.name.clone(),

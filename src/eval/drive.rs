@@ -47,10 +47,9 @@ impl<'a> Driver<'a> {
     /// Starts driving: resets every env and the policy so runs are reproducible. Refuses a
     /// policy trained on another observation layout than the env's.
     pub fn new(env: &'a mut VecEnv, policy: &'a mut dyn Policy) -> Result<Driver<'a>, EvalError> {
-        if let Some(reason) = policy
-            .observation_layout()
-            .and_then(|trained| trained.mismatch(&env.actor_layout))
-        {
+        if let Some(reason) = policy.observation_layout().and_then(|trained| {
+            trained.first_difference(&env.actor_layout, ["in training", "in this env"])
+        }) {
             return Err(EvalError::Layout { reason });
         }
         env.reset_all();

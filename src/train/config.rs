@@ -84,7 +84,8 @@ impl Validate for TrainConfig {
         self.ppo
             .validate_rollout(self.env.num_envs)
             .map_err(|e| e.within("ppo"))?;
-        if !robot_config_path(&self.robot).is_file() {
+        let robot_path = robot_config_path(&self.robot);
+        if !robot_path.is_file() {
             return Err(InvalidValue::new(
                 "robot",
                 format!(
@@ -93,7 +94,7 @@ impl Validate for TrainConfig {
                 ),
             ));
         }
-        let robot = RobotConfig::from_path(&robot_config_path(&self.robot))
+        let robot = RobotConfig::from_path(&robot_path)
             .map_err(|e| InvalidValue::new("robot", e.to_string()))?;
         let scan = match self.terrain_path() {
             Some(preset) => {

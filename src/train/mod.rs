@@ -18,9 +18,9 @@ pub use checkpoint::{
     ACTOR_CRITIC_KIND, TrainingCheckpoint, TrainingCheckpointError, load_policy_checkpoint,
     load_training_checkpoint, read_training_metadata, save_training_checkpoint,
 };
-pub use config::TrainConfig;
+pub use config::{MAX_THREADS, TrainConfig};
 pub use csv_record::{Record, RecordError, to_record};
 pub use iteration_row::{IterationRow, RewardTerms};
-pub use layout_check::{check_layouts, first_difference};
+pub use layout_check::check_layouts;
 pub use metrics::{Continued, MetricsCsv, MetricsError};
 pub use trainer::{CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainOutcome, train};

@@ -10,11 +10,7 @@ use clap::Args;
 use crate::atomic_write::write_atomic;
 use crate::cli::args::{JsonArg, PolicyArgs};
 use crate::cli::policy_source::PolicySource;
-use crate::env::VecEnv;
-use crate::eval::{
-    GaitEvalConfig, GaitReport, eval_gait, evaluation_config, gait_diagram_png,
-    velocity_tracking_png,
-};
+use crate::eval::{GaitEvalConfig, GaitReport, eval_gait, gait_diagram_png, velocity_tracking_png};
 
 #[derive(Debug, Args)]
 pub struct GaitArgs {
@@ -46,9 +42,7 @@ pub struct GaitOutcome {
 }
 
 pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<GaitOutcome> {
-    let cfg = evaluation_config(&source.env);
-    let mut env = VecEnv::new(&source.robot_config, None, cfg, 1)
-        .with_context(|| format!("building the evaluation env for {}", source.name))?;
+    let mut env = source.evaluation_env(None)?;
     let mut eval = GaitEvalConfig {
         discard_s: args.discard_s,
         contact_threshold_n: args.contact_threshold,

@@ -60,33 +60,131 @@ impl ObsLayout {
         self.blocks.iter().find(|b| b.block == block)
     }
 
-    /// Why a policy trained on `self` cannot read observations laid out as `other`, naming the
-    /// first block or slot that differs; `None` when they are the same.
-    pub fn mismatch(&self, other: &ObsLayout) -> Option<String> {
-        let names = |l: &ObsLayout| l.blocks.iter().map(|b| b.block.name()).collect::<Vec<_>>();
-        if names(self) != names(other) {
-            return Some(format!(
-                "blocks [{}] against [{}]",
-                names(self).join(", "),
-                names(other).join(", ")
-            ));
-        }
-        for (a, b) in self.blocks.iter().zip(&other.blocks) {
+    /// The first way `self` and `other` differ, in words, or `None` when they are the same.
+    /// `sides` names where each comes from, e.g. `["in the checkpoint", "in this config"]`.
+    pub fn first_difference(&self, other: &ObsLayout, sides: [&str; 2]) -> Option<String> {
+        let [ours, theirs] = sides;
+        for (i, (a, b)) in self.blocks.iter().zip(&other.blocks).enumerate() {
+            let what = format!("block {i} (`{}`)", a.block.name());
+            if a.block != b.block {
+                return Some(format!(
+                    "block {i} is `{}` {ours}, `{}` {theirs}",
+                    a.block.name(),
+                    b.block.name()
+                ));
+            }
+            if a.offset != b.offset {
+                return Some(format!(
+                    "{what} starts at {} {ours}, {} {theirs}",
+                    a.offset, b.offset
+                ));
+            }
             if a.slots.len() != b.slots.len() {
                 return Some(format!(
-                    "block `{}` has {} slots against {}",
-                    a.block.name(),
+                    "{what} has {} slots {ours}, {} {theirs}",
                     a.slots.len(),
                     b.slots.len()
                 ));
             }
-            if let Some((x, y)) = a.slots.iter().zip(&b.slots).find(|(x, y)| x != y) {
-                return Some(format!(
-                    "block `{}`: slot `{x}` against `{y}`",
-                    a.block.name()
-                ));
+            if let Some((j, (x, y))) = a
+                .slots
+                .iter()
+                .zip(&b.slots)
+                .enumerate()
+                .find(|(_, (x, y))| x != y)
+            {
+                return Some(format!("{what} slot {j} is `{x}` {ours}, `{y}` {theirs}"));
             }
         }
-        None
+        let (n, m) = (self.blocks.len(), other.blocks.len());
+        if n != m {
+            let (extra, side) = if n > m {
+                (&self.blocks[m], ours)
+            } else {
+                (&other.blocks[n], theirs)
+            };
+            return Some(format!(
+                "only {} has block {} (`{}`): {n} blocks {ours}, {m} {theirs}",
+                side.trim_start_matches("in "),
+                n.min(m),
+                extra.block.name()
+            ));
+        }
+        (self.size != other.size)
+            .then(|| format!("size {} {ours}, {} {theirs}", self.size, other.size))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// As the training layer calls it.
+    fn first_difference(saved: &ObsLayout, current: &ObsLayout) -> Option<String> {
+        saved.first_difference(current, ["in the checkpoint", "in this config"])
+    }
+
+    fn layout(blocks: &[(ObsBlock, &[&str])]) -> ObsLayout {
+        let mut offset = 0;
+        let blocks: Vec<BlockSpan> = blocks
+            .iter()
+            .map(|(block, slots)| {
+                let span = BlockSpan {
+                    block: *block,
+                    offset,
+                    slots: slots.iter().map(|s| s.to_string()).collect(),
+                };
+                offset += slots.len();
+                span
+            })
+            .collect();
+        ObsLayout {
+            blocks,
+            size: offset,
+        }
+    }
+
+    #[test]
+    fn names_the_first_differing_block_slot_or_size() {
+        let base = layout(&[
+            (ObsBlock::Commands, &["vx", "vy", "wz"]),
+            (ObsBlock::GaitClock, &["s0", "c0"]),
+        ]);
+        assert_eq!(first_difference(&base, &base.clone()), None);
+
+        let swapped = layout(&[
+            (ObsBlock::GaitClock, &["s0", "c0"]),
+            (ObsBlock::Commands, &["vx", "vy", "wz"]),
+        ]);
+        assert_eq!(
+            first_difference(&base, &swapped).unwrap(),
+            "block 0 is `commands` in the checkpoint, `gait_clock` in this config"
+        );
+
+        let renamed = layout(&[
+            (ObsBlock::Commands, &["vx", "vy", "yaw"]),
+            (ObsBlock::GaitClock, &["s0", "c0"]),
+        ]);
+        assert_eq!(
+            first_difference(&base, &renamed).unwrap(),
+            "block 0 (`commands`) slot 2 is `wz` in the checkpoint, `yaw` in this config"
+        );
+
+        let longer = layout(&[
+            (ObsBlock::Commands, &["vx", "vy", "wz"]),
+            (ObsBlock::GaitClock, &["s0", "c0"]),
+            (ObsBlock::HeightScan, &["h0"]),
+        ]);
+        assert_eq!(
+            first_difference(&base, &longer).unwrap(),
+            "only this config has block 2 (`height_scan`): 2 blocks in the checkpoint, 3 in this config"
+        );
+
+        let mut resized = base.clone();
+        resized.size = 6;
+        assert_eq!(
+            first_difference(&base, &resized).unwrap(),
+            "size 5 in the checkpoint, 6 in this config"
+        );
     }
 }
