@@ -1,7 +1,7 @@
 use std::ffi::c_int;
 use std::ptr::NonNull;
 
-use super::{MjError, Model, ObjKind, fatal_guard, hfield_prefilter, sys};
+use super::{MjError, Model, ObjKind, fatal_guard, hfield_prefilter, sys, terrain_collider};
 
 /// One contact as MuJoCo reports it (`mjContact`): `dist` < 0 is penetration, `frame[0..3]`
 /// the normal, `geom` the two geoms.
@@ -107,6 +107,7 @@ impl Data {
     pub fn new(model: &Model) -> Data {
         fatal_guard::install();
         hfield_prefilter::install();
+        terrain_collider::install();
         // SAFETY: the model is valid; mj_makeData returns null only on allocation failure.
         let ptr = unsafe { sys::mj_makeData(model.as_ptr()) };
         Data {

@@ -32,6 +32,12 @@ pub enum MjError {
         expected: usize,
         got: usize,
     },
+    /// Every slot of the exact terrain collider's model registry is taken.
+    #[error(
+        "{}: more than 4096 models at once use the exact terrain collider; drop some first",
+        path.display()
+    )]
+    TooManyExactModels { path: PathBuf },
     /// MuJoCo raised a fatal error (`mju_error`) during a step or forward pass; the data block
     /// must be reset before it is used again.
     #[error("MuJoCo fatal error: {message}")]

@@ -19,6 +19,7 @@ mod profile;
     clippy::all
 )]
 pub mod sys;
+mod terrain_collider;
 mod version;
 
 pub use data::{Contact, Data, StateSpec, Warning};
@@ -26,4 +27,5 @@ pub use error::MjError;
 pub use hfield_prefilter::{hfield_pair_is_clear, hfield_prefilter_enabled, set_hfield_prefilter};
 pub use model::{Hfield, JointKind, Model, ObjKind, global_warning_count};
 pub use profile::{Stage, enable_timers};
+pub use terrain_collider::TerrainCollider;
 pub use version::{HEADER_VERSION, check_version, linked_version, linked_version_string};

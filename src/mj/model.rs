@@ -4,6 +4,7 @@ use std::ptr::NonNull;
 use std::sync::Once;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use super::terrain_collider::{TerrainCollider, set_for};
 use super::{MjError, sys};
 
 /// Kinds of named model elements that can be looked up by name.
@@ -100,6 +101,7 @@ fn install_handlers() {
 pub struct Model {
     ptr: NonNull<sys::mjModel>,
     source: PathBuf,
+    terrain_collider: TerrainCollider,
 }
 
 // SAFETY: an mjModel is a plain heap block owned by this value; MuJoCo keeps no thread-local
@@ -111,6 +113,7 @@ unsafe impl Sync for Model {}
 
 impl Drop for Model {
     fn drop(&mut self) {
+        set_for(self.ptr.as_ptr(), TerrainCollider::Mujoco);
         // SAFETY: ptr came from mj_loadXML/mj_copyModel and is deleted exactly once, here.
         unsafe { sys::mj_deleteModel(self.ptr.as_ptr()) };
     }
@@ -121,10 +124,15 @@ impl Clone for Model {
     fn clone(&self) -> Self {
         // SAFETY: a null destination asks MuJoCo to allocate a new model; the source is valid.
         let ptr = unsafe { sys::mj_copyModel(std::ptr::null_mut(), self.ptr.as_ptr()) };
-        Model {
+        let mut copy = Model {
             ptr: NonNull::new(ptr).expect("mj_copyModel: out of memory"),
             source: self.source.clone(),
-        }
+            terrain_collider: TerrainCollider::Mujoco,
+        };
+        // A registry slot was found for the original; if none is left for the copy it runs
+        // MuJoCo's collider, which the copy's terrain_collider() then says.
+        let _ = copy.set_terrain_collider(self.terrain_collider);
+        copy
     }
 }
 
@@ -236,7 +244,11 @@ impl Model {
             String::from_utf8_lossy(&bytes).trim().to_string()
         };
         match NonNull::new(ptr) {
-            Some(ptr) => Ok(Model { ptr, source: path }),
+            Some(ptr) => Ok(Model {
+                ptr,
+                source: path,
+                terrain_collider: TerrainCollider::Mujoco,
+            }),
             None => {
                 let text = message();
                 Err(MjError::Load {
@@ -249,6 +261,24 @@ impl Model {
                 })
             }
         }
+    }
+
+    /// Chooses the narrow phase for this model's sphere, capsule and box contacts with
+    /// heightfields (MuJoCo's by default). Fails only when more than 4096 models at once use
+    /// the exact collider.
+    pub fn set_terrain_collider(&mut self, collider: TerrainCollider) -> Result<(), MjError> {
+        if set_for(self.ptr.as_ptr(), collider) {
+            self.terrain_collider = collider;
+            Ok(())
+        } else {
+            Err(MjError::TooManyExactModels {
+                path: self.source.clone(),
+            })
+        }
+    }
+
+    pub fn terrain_collider(&self) -> TerrainCollider {
+        self.terrain_collider
     }
 
     /// The file (or stand-in name) this model was loaded from.

@@ -1,0 +1,89 @@
+//! A capsule (segment a-b swept by a radius) against the terrain surface. The distance from a
+//! segment to a triangulated surface has its local minima at the segment's ends (a ball
+//! each), or at an interior segment point facing a ridge edge or a peak vertex; a segment
+//! parallel to a face touches it along a line whose ends the two balls already report.
+
+use super::contacts::{ContactSet, SurfaceContact};
+use super::sphere::ball_contacts_in;
+use super::surface::{Surface, V3};
+
+/// Parameters (s, t) of the closest points p0 + s u and q0 + t v of two lines, None when the
+/// lines are (nearly) parallel.
+#[inline]
+pub(crate) fn line_closest(p0: &V3, u: &V3, q0: &V3, v: &V3) -> Option<(f64, f64)> {
+    let w0 = p0 - q0;
+    let (a, b, c) = (u.dot(u), u.dot(v), v.dot(v));
+    let (d, e) = (u.dot(&w0), v.dot(&w0));
+    let den = a * c - b * b;
+    if den <= 1e-12 * a * c {
+        return None;
+    }
+    Some(((b * e - c * d) / den, (a * e - b * d) / den))
+}
+
+pub(crate) fn capsule_contacts(
+    s: &Surface,
+    a: &V3,
+    b: &V3,
+    radius: f64,
+    margin: f64,
+    out: &mut ContactSet,
+) {
+    let reach = radius + margin;
+    let Some(w) = s.window(
+        a.x.min(b.x) - reach,
+        a.x.max(b.x) + reach,
+        a.y.min(b.y) - reach,
+        a.y.max(b.y) + reach,
+    ) else {
+        return;
+    };
+    if a.z.min(b.z) - reach > s.max_height(&w) {
+        return;
+    }
+    ball_contacts_in(s, &w, a, radius, margin, radius, out);
+    ball_contacts_in(s, &w, b, radius, margin, radius, out);
+    let u = b - a;
+    let uu = u.norm_squared();
+    if uu < 1e-24 {
+        return;
+    }
+    // Interior segment points against peak vertices.
+    for (r, c) in w.samples() {
+        let q = s.vertex(r, c);
+        let t = (q - a).dot(&u) / uu;
+        if t <= 0.0 || t >= 1.0 {
+            continue;
+        }
+        let v = a + u * t - q;
+        let len = v.norm();
+        if len - radius >= margin || len < 1e-12 {
+            continue;
+        }
+        if s.vertex_owns(r, c, &q, &v) {
+            out.push(SurfaceContact::at(q, v / len, len - radius));
+        }
+    }
+    // Interior segment points against ridge edges.
+    for (kind, r, c) in w.edges() {
+        let Some((e0, e1)) = s.edge(kind, r, c) else {
+            continue;
+        };
+        let d = e1 - e0;
+        let Some((ts, te)) = line_closest(a, &u, &e0, &d) else {
+            continue;
+        };
+        if ts <= 0.0 || ts >= 1.0 || te <= 0.0 || te >= 1.0 {
+            continue;
+        }
+        let q = e0 + d * te;
+        let v = a + u * ts - q;
+        let len = v.norm();
+        if len - radius >= margin || len < 1e-12 {
+            continue;
+        }
+        if s.edge_owns(kind, r, c, &e0, &v) {
+            out.push(SurfaceContact::at(q, v / len, len - radius));
+        }
+    }
+}

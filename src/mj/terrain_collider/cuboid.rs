@@ -1,0 +1,164 @@
+//! A box against the terrain surface, by feature pairs: box corners against the surface (as
+//! points), terrain peaks and ridge points inside the box against the box face they are
+//! closest to, and box edges crossing terrain ridge edges. Flat terrain features never pair
+//! with a box face, so a box resting on flat ground gets its four corner contacts only.
+
+use nalgebra::Matrix3;
+
+use super::capsule::line_closest;
+use super::contacts::{ContactSet, SurfaceContact};
+use super::sphere::ball_contacts_in;
+use super::surface::{Surface, V3};
+
+/// `center` and `axes` (columns: the box's x, y, z) in the heightfield frame; `half` the
+/// half-sizes.
+pub(crate) fn box_contacts(
+    s: &Surface,
+    center: &V3,
+    axes: &Matrix3<f64>,
+    half: &V3,
+    margin: f64,
+    out: &mut ContactSet,
+) {
+    let ext = V3::from_fn(|j, _| (0..3).map(|i| axes[(j, i)].abs() * half[i]).sum::<f64>());
+    let depth_limit = half.min();
+    let reach = margin + depth_limit;
+    let Some(w) = s.window(
+        center.x - ext.x - reach,
+        center.x + ext.x + reach,
+        center.y - ext.y - reach,
+        center.y + ext.y + reach,
+    ) else {
+        return;
+    };
+    if center.z - ext.z - margin > s.max_height(&w) {
+        return;
+    }
+    let corner = |k: usize| -> V3 {
+        let sign = |bit: usize| if k >> bit & 1 == 1 { 1.0 } else { -1.0 };
+        center + axes * V3::new(sign(0) * half.x, sign(1) * half.y, sign(2) * half.z)
+    };
+    // Corners as points.
+    for k in 0..8 {
+        let p = corner(k);
+        if p.z - margin > s.max_height(&w) {
+            continue;
+        }
+        ball_contacts_in(s, &w, &p, 0.0, margin, depth_limit, out);
+    }
+    terrain_points_in_box(s, &w, center, axes, half, margin, out);
+    edge_crossings(s, &w, &corner, axes, margin, depth_limit, out);
+}
+
+/// Terrain vertices within `margin` of the box, each against the face whose plane is nearest
+/// among those it supports the box through.
+fn terrain_points_in_box(
+    s: &Surface,
+    w: &super::surface::Window,
+    center: &V3,
+    axes: &Matrix3<f64>,
+    half: &V3,
+    margin: f64,
+    out: &mut ContactSet,
+) {
+    for (r, c) in w.samples() {
+        let v = s.vertex(r, c);
+        let local = axes.transpose() * (v - center);
+        if (0..3).any(|i| local[i].abs() > half[i] + margin) {
+            continue;
+        }
+        let mut best: Option<SurfaceContact> = None;
+        for i in 0..3 {
+            for sign in [-1.0, 1.0] {
+                // Face outward normal f; the contact normal, terrain to box, is -f.
+                let n = -(axes.column(i) * sign);
+                if n.z <= 0.0 {
+                    continue;
+                }
+                let inside_face = (0..3).all(|j| j == i || local[j].abs() <= half[j]);
+                let dist = sign * local[i] - half[i];
+                if !inside_face || dist >= margin || dist < -2.0 * half[i] {
+                    continue;
+                }
+                if !s.vertex_supports(r, c, &v, &n) {
+                    continue;
+                }
+                if best.is_none_or(|b| dist > b.dist) {
+                    best = Some(SurfaceContact::at(v, n, dist));
+                }
+            }
+        }
+        if let Some(b) = best {
+            out.push(b);
+        }
+    }
+}
+
+/// Box edges crossing terrain ridge edges: the common perpendicular of the two segments, where
+/// each segment is its side's local support along it.
+fn edge_crossings(
+    s: &Surface,
+    w: &super::surface::Window,
+    corner: &dyn Fn(usize) -> V3,
+    axes: &Matrix3<f64>,
+    margin: f64,
+    depth_limit: f64,
+    out: &mut ContactSet,
+) {
+    let top = s.max_height(w);
+    for axis in 0..3 {
+        let (j, k) = ((axis + 1) % 3, (axis + 2) % 3);
+        for sj in [0usize, 1] {
+            for sk in [0usize, 1] {
+                let start = (sj << j) | (sk << k);
+                let p0 = corner(start);
+                let p1 = corner(start | 1 << axis);
+                if p0.z.min(p1.z) - margin > top {
+                    continue;
+                }
+                // Outward normals of the two faces that meet at this edge.
+                let sign = |bit: usize| if bit == 1 { 1.0 } else { -1.0 };
+                let f1: V3 = axes.column(j) * sign(sj);
+                let f2: V3 = axes.column(k) * sign(sk);
+                let u = p1 - p0;
+                for (kind, r, c) in w.edges() {
+                    let Some((e0, e1)) = s.edge(kind, r, c) else {
+                        continue;
+                    };
+                    let d = e1 - e0;
+                    let Some((ts, te)) = line_closest(&p0, &u, &e0, &d) else {
+                        continue;
+                    };
+                    if ts <= 0.0 || ts >= 1.0 || te <= 0.0 || te >= 1.0 {
+                        continue;
+                    }
+                    let mut n = u.cross(&d);
+                    let len = n.norm();
+                    if len < 1e-12 * u.norm() * d.norm() {
+                        continue;
+                    }
+                    n /= len;
+                    if n.z < 0.0 {
+                        n = -n;
+                    }
+                    if n.z < 1e-9 {
+                        continue;
+                    }
+                    let q = e0 + d * te;
+                    let dist = (p0 + u * ts - q).dot(&n);
+                    if dist >= margin || dist < -depth_limit {
+                        continue;
+                    }
+                    // The box edge is the box's support along -n, the terrain edge the
+                    // terrain's along +n.
+                    if n.dot(&f1) > 1e-9 || n.dot(&f2) > 1e-9 {
+                        continue;
+                    }
+                    if s.edge_supports(kind, r, c, &e0, &n) {
+                        out.push(SurfaceContact::at(q, n, dist));
+                    }
+                }
+            }
+        }
+    }
+}
