@@ -339,6 +339,19 @@ impl Model {
     pub fn set_timestep(&mut self, dt: f64) {
         self.raw_mut().opt.timestep = dt;
     }
+    /// Bytes of arena (contacts, constraints, scratch) each data block made from this model
+    /// gets: the MJCF's `<size memory="..."/>` until changed.
+    pub fn arena_bytes(&self) -> usize {
+        self.raw().narena.max(0) as usize
+    }
+
+    /// Sets the arena of data blocks made from now on (existing ones keep theirs). Rounded
+    /// up to a multiple of 8 bytes, as MuJoCo's compiler does.
+    pub fn set_arena_bytes(&mut self, bytes: usize) {
+        let bytes = bytes.div_ceil(8) * 8;
+        self.raw_mut().narena = bytes.min(i64::MAX as usize) as _;
+    }
+
     /// Gravity vector, m/s^2.
     pub fn gravity(&self) -> [f64; 3] {
         self.raw().opt.gravity
