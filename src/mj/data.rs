@@ -506,6 +506,7 @@ data_arrays! {
     cvel: cvel[nbody] as [f64; 6];
     cfrc_ext: cfrc_ext[nbody] as [f64; 6];
     geom_xpos: geom_xpos[ngeom] as [f64; 3];
+    geom_xmat: geom_xmat[ngeom] as [f64; 9];
     site_xpos: site_xpos[nsite] as [f64; 3];
     sensordata: sensordata[nsensordata] as f64;
 }

@@ -21,7 +21,10 @@ pub(crate) fn box_contacts(
     out: &mut ContactSet,
 ) {
     let ext = V3::from_fn(|j, _| (0..3).map(|i| axes[(j, i)].abs() * half[i]).sum::<f64>());
-    let depth_limit = half.min();
+    // How deep a feature may sit inside the box and still push it out: anything up to the
+    // box's full size (a corner, the box's thickness).
+    let depth_limit = 2.0 * half.max();
+    let corner_limit = 2.0 * half.min();
     let reach = margin + depth_limit;
     let Some(w) = s.window(
         center.x - ext.x - reach,
@@ -44,14 +47,22 @@ pub(crate) fn box_contacts(
         if p.z - margin > s.max_height(&w) {
             continue;
         }
-        ball_contacts_in(s, &w, &p, 0.0, margin, depth_limit, out);
+        ball_contacts_in(s, &w, &p, 0.0, margin, corner_limit, out);
     }
-    terrain_points_in_box(s, &w, center, axes, half, margin, out);
+    terrain_points_in_box(s, &w, center, axes, half, margin, true, out);
     edge_crossings(s, &w, &corner, axes, margin, depth_limit, out);
+    if out.len() == 0 {
+        // Rough ground can poke into a box where no terrain feature is the ground's local
+        // support along any box face (a steep cone inside a tilted box): push each point
+        // inside out through the box's nearest face rather than miss the penetration.
+        terrain_points_in_box(s, &w, center, axes, half, margin, false, out);
+    }
 }
 
 /// Terrain vertices within `margin` of the box, each against the face whose plane is nearest
-/// among those it supports the box through.
+/// among those it supports the box through (with `supported`; otherwise among all faces,
+/// for vertices inside the box).
+#[allow(clippy::too_many_arguments)]
 fn terrain_points_in_box(
     s: &Surface,
     w: &super::surface::Window,
@@ -59,6 +70,7 @@ fn terrain_points_in_box(
     axes: &Matrix3<f64>,
     half: &V3,
     margin: f64,
+    supported: bool,
     out: &mut ContactSet,
 ) {
     for (r, c) in w.samples() {
@@ -80,7 +92,12 @@ fn terrain_points_in_box(
                 if !inside_face || dist >= margin || dist < -2.0 * half[i] {
                     continue;
                 }
-                if !s.vertex_supports(r, c, &v, &n) {
+                let holds = if supported {
+                    s.vertex_supports(r, c, &v, &n)
+                } else {
+                    dist < 0.0
+                };
+                if !holds {
                     continue;
                 }
                 if best.is_none_or(|b| dist > b.dist) {

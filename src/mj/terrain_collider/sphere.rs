@@ -6,8 +6,8 @@ use super::contacts::{ContactSet, SurfaceContact};
 use super::surface::{Surface, V3, Window, face_normal, footprint_contains};
 
 /// Contacts of a ball of `radius` centred at `p` (heightfield frame) closer than `margin`.
-/// `depth_limit` bounds how far below a face the centre may be and still be pushed out by
-/// that face (deeper, the body has passed through it).
+/// `depth_limit` bounds how far below a face's plane the centre may be and still be pushed
+/// out by a face it projects onto; a centre under a face (straight below it) always is.
 pub(crate) fn ball_contacts(
     s: &Surface,
     p: &V3,
@@ -38,20 +38,33 @@ pub(crate) fn ball_contacts_in(
 ) {
     let reach = radius + margin;
     // Faces: the centre's projection on the face's plane lies on the face, or the centre is
-    // under the face (a valley's two faces both project a point under them outward).
+    // under the face (a valley's two faces both project a point under them outward). A centre
+    // above a face's plane touches that face; one below several planes leaves through the
+    // nearest only, its shortest way out.
+    let mut inside: Option<SurfaceContact> = None;
     for (r, c) in w.cells() {
         for t in s.cell_triangles(r, c) {
             let n = face_normal(&t);
             let h = (p - t[0]).dot(&n);
             let dist = h - radius;
-            if dist >= margin || h < -depth_limit {
+            if dist >= margin {
                 continue;
             }
             let q = p - n * h;
-            if footprint_contains(&t, &q) || (h < 0.0 && footprint_contains(&t, p)) {
-                out.push(SurfaceContact::at(q, n, dist));
+            let projects = h >= -depth_limit && footprint_contains(&t, &q);
+            if !(projects || (h < 0.0 && footprint_contains(&t, p))) {
+                continue;
+            }
+            let contact = SurfaceContact::at(q, n, dist);
+            if h >= 0.0 {
+                out.push(contact);
+            } else if inside.is_none_or(|o| dist > o.dist) {
+                inside = Some(contact);
             }
         }
+    }
+    if let Some(c) = inside {
+        out.push(c);
     }
     // Ridge edges.
     for (kind, r, c) in w.edges() {

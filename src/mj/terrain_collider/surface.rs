@@ -50,6 +50,10 @@ impl EdgeKind {
     }
 }
 
+/// Slope below which a bend between features counts as flat: heights are single-precision
+/// samples, so a plane stored in the grid bends by up to ~1e-7 m over a cell (relative 1e-6).
+const FLAT: f64 = 1e-5;
+
 /// Sample offsets of the six neighbours every interior vertex is joined to.
 const NEIGHBOURS: [(isize, isize); 6] = [(0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, -1)];
 
@@ -159,7 +163,7 @@ impl<'a> Surface<'a> {
         for o in self.edge_opposites(kind, r, c).iter().flatten() {
             let u = o - a;
             let h = n.dot(&u);
-            let tol = 1e-9 * u.norm();
+            let tol = FLAT * u.norm();
             if h > tol {
                 return false;
             }
@@ -189,7 +193,7 @@ impl<'a> Surface<'a> {
         for nb in self.neighbours(r, c) {
             let u = nb - v;
             let h = n.dot(&u);
-            let tol = 1e-9 * u.norm();
+            let tol = FLAT * u.norm();
             if h > tol {
                 return false;
             }
