@@ -92,10 +92,13 @@ fn terrain_points_in_box(
                 if !inside_face || dist >= margin || dist < -2.0 * half[i] {
                     continue;
                 }
-                let holds = if supported {
-                    s.vertex_supports(r, c, &v, &n)
-                } else {
-                    dist < 0.0
+                // Near the box, a vertex must be the ground's local support along n. Inside
+                // it, any vertex off a plane square to n pushes back: were the test the same,
+                // a tilting box would lose the contact while still penetrating.
+                let holds = match (supported, dist < 0.0) {
+                    (_, false) => s.vertex_supports(r, c, &v, &n),
+                    (true, true) => s.vertex_bends(r, c, &v, &n),
+                    (false, true) => true,
                 };
                 if !holds {
                     continue;
@@ -138,6 +141,7 @@ fn edge_crossings(
                 let f1: V3 = axes.column(j) * sign(sj);
                 let f2: V3 = axes.column(k) * sign(sk);
                 let u = p1 - p0;
+                vertices_near_edge(s, w, &p0, &u, &f1, &f2, margin, out);
                 for (kind, r, c) in w.edges() {
                     let Some((e0, e1)) = s.edge(kind, r, c) else {
                         continue;
@@ -176,6 +180,39 @@ fn edge_crossings(
                     }
                 }
             }
+        }
+    }
+}
+
+/// Terrain vertices within `margin` of a box edge p0 + t u (0 < t < 1) whose outward face
+/// normals are f1 and f2, along a direction both the vertex and the edge are their side's
+/// support in.
+#[allow(clippy::too_many_arguments)]
+fn vertices_near_edge(
+    s: &Surface,
+    w: &super::surface::Window,
+    p0: &V3,
+    u: &V3,
+    f1: &V3,
+    f2: &V3,
+    margin: f64,
+    out: &mut ContactSet,
+) {
+    let uu = u.norm_squared();
+    for (r, c) in w.samples() {
+        let v = s.vertex(r, c);
+        let t = (v - p0).dot(u) / uu;
+        if t <= 0.0 || t >= 1.0 {
+            continue;
+        }
+        let gap = p0 + u * t - v;
+        let dist = gap.norm();
+        if dist >= margin || dist < 1e-12 {
+            continue;
+        }
+        let n = gap / dist;
+        if n.z > 0.0 && n.dot(f1) <= 1e-9 && n.dot(f2) <= 1e-9 && s.vertex_supports(r, c, &v, &n) {
+            out.push(SurfaceContact::at(v, n, dist));
         }
     }
 }

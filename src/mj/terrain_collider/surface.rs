@@ -144,16 +144,17 @@ impl<'a> Surface<'a> {
     }
 
     /// Whether the point at `q + w` (q on the edge, w perpendicular to it) lies in the edge's
-    /// Voronoi region above the surface: every adjacent face bends away from w, so the edge
+    /// Voronoi region above the surface: the adjacent faces bend away from w, so the edge
     /// point is a local minimum of the distance. Flat and valley edges never qualify.
     pub fn edge_owns(&self, kind: EdgeKind, r: usize, c: usize, a: &V3, w: &V3) -> bool {
-        if w.z <= 0.0 {
-            return false;
-        }
-        self.edge_opposites(kind, r, c)
-            .iter()
-            .flatten()
-            .all(|o| w.dot(&(o - a)) < 0.0)
+        w.z > 0.0
+            && falls_away(
+                w,
+                self.edge_opposites(kind, r, c)
+                    .iter()
+                    .flatten()
+                    .map(|o| o - a),
+            )
     }
 
     /// Whether the edge is the surface's local support in direction n: both adjacent faces
@@ -183,7 +184,16 @@ impl<'a> Surface<'a> {
     /// Whether the point at `v + w` lies in vertex (r, c)'s Voronoi region above the surface:
     /// every edge out of the vertex leads away from it.
     pub fn vertex_owns(&self, r: usize, c: usize, v: &V3, w: &V3) -> bool {
-        w.z > 0.0 && self.neighbours(r, c).all(|nb| w.dot(&(nb - v)) < 0.0)
+        w.z > 0.0 && falls_away(w, self.neighbours(r, c).map(|nb| nb - v))
+    }
+
+    /// Whether some edge out of vertex (r, c) falls away along n: the vertex is not on a
+    /// plane square to n.
+    pub fn vertex_bends(&self, r: usize, c: usize, v: &V3, n: &V3) -> bool {
+        self.neighbours(r, c).any(|nb| {
+            let u = nb - v;
+            n.dot(&u) < -FLAT * u.norm()
+        })
     }
 
     /// Whether vertex (r, c) is the surface's local support in direction n: no edge out of it
@@ -201,6 +211,24 @@ impl<'a> Surface<'a> {
         }
         strict
     }
+}
+
+/// Whether no direction in `dirs` leads toward w and at least one leads away (to within
+/// [`FLAT`]): w's feature is where the distance along the surface is smallest. A point right
+/// above the rim of a step is owned by the rim as well as by the tread; a point above a flat
+/// edge or vertex by the faces alone.
+fn falls_away(w: &V3, dirs: impl Iterator<Item = V3>) -> bool {
+    let wn = w.norm();
+    let mut strict = false;
+    for u in dirs {
+        let h = w.dot(&u);
+        let tol = FLAT * wn * u.norm();
+        if h > tol {
+            return false;
+        }
+        strict |= h < -tol;
+    }
+    strict
 }
 
 impl Window {
