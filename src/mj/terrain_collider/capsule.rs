@@ -41,8 +41,8 @@ pub(crate) fn capsule_contacts(
     if a.z.min(b.z) - reach > s.max_height(&w) {
         return;
     }
-    ball_contacts_in(s, &w, a, radius, margin, radius, out);
-    ball_contacts_in(s, &w, b, radius, margin, radius, out);
+    ball_contacts_in(s, &w, a, radius, margin, out);
+    ball_contacts_in(s, &w, b, radius, margin, out);
     let u = b - a;
     let uu = u.norm_squared();
     if uu < 1e-24 {

@@ -24,7 +24,6 @@ pub(crate) fn box_contacts(
     // How deep a feature may sit inside the box and still push it out: anything up to the
     // box's full size (a corner, the box's thickness).
     let depth_limit = 2.0 * half.max();
-    let corner_limit = 2.0 * half.min();
     let reach = margin + depth_limit;
     let Some(w) = s.window(
         center.x - ext.x - reach,
@@ -47,7 +46,7 @@ pub(crate) fn box_contacts(
         if p.z - margin > s.max_height(&w) {
             continue;
         }
-        ball_contacts_in(s, &w, &p, 0.0, margin, corner_limit, out);
+        ball_contacts_in(s, &w, &p, 0.0, margin, out);
     }
     terrain_points_in_box(s, &w, center, axes, half, margin, true, out);
     edge_crossings(s, &w, &corner, axes, margin, depth_limit, out);

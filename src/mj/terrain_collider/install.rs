@@ -182,9 +182,7 @@ unsafe fn exact(
         let r = hmat.transpose() * gmat;
         let mut set = ContactSet::new();
         match shape {
-            Shape::Sphere => {
-                sphere::ball_contacts(&surface, &p, gsize.x, margin, gsize.x, &mut set)
-            }
+            Shape::Sphere => sphere::ball_contacts(&surface, &p, gsize.x, margin, &mut set),
             Shape::Capsule => {
                 let axis: V3 = r.column(2) * gsize.y;
                 capsule::capsule_contacts(

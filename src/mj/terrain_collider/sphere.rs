@@ -6,24 +6,15 @@ use super::contacts::{ContactSet, SurfaceContact};
 use super::surface::{Surface, V3, Window, face_normal, footprint_contains};
 
 /// Contacts of a ball of `radius` centred at `p` (heightfield frame) closer than `margin`.
-/// `depth_limit` bounds how far below a face's plane the centre may be and still be pushed
-/// out by a face it projects onto; a centre under a face (straight below it) always is.
-pub(crate) fn ball_contacts(
-    s: &Surface,
-    p: &V3,
-    radius: f64,
-    margin: f64,
-    depth_limit: f64,
-    out: &mut ContactSet,
-) {
-    let reach = (radius + margin).max(depth_limit);
+pub(crate) fn ball_contacts(s: &Surface, p: &V3, radius: f64, margin: f64, out: &mut ContactSet) {
+    let reach = radius + margin;
     let Some(w) = s.window(p.x - reach, p.x + reach, p.y - reach, p.y + reach) else {
         return;
     };
-    if p.z - radius - margin > s.max_height(&w) {
+    if p.z - reach > s.max_height(&w) {
         return;
     }
-    ball_contacts_in(s, &w, p, radius, margin, depth_limit, out);
+    ball_contacts_in(s, &w, p, radius, margin, out);
 }
 
 /// As [`ball_contacts`], over a window the caller already chose (it must cover the ball).
@@ -33,38 +24,34 @@ pub(crate) fn ball_contacts_in(
     p: &V3,
     radius: f64,
     margin: f64,
-    depth_limit: f64,
     out: &mut ContactSet,
 ) {
     let reach = radius + margin;
-    // Faces: the centre's projection on the face's plane lies on the face, or the centre is
-    // under the face (a valley's two faces both project a point under them outward). A centre
-    // above a face's plane touches that face; one below several planes leaves through the
-    // nearest only, its shortest way out.
-    let mut inside: Option<SurfaceContact> = None;
+    // A centre inside the ground leaves it the shortest way, one contact.
+    if let Some(under) = s.height_under(p)
+        && p.z < under
+    {
+        if let Some(c) = shortest_exit(s, p, under - p.z) {
+            out.push(SurfaceContact {
+                dist: c.dist - radius,
+                ..c
+            });
+        }
+        return;
+    }
+    // Faces whose plane the centre lies over, projecting onto the face.
     for (r, c) in w.cells() {
         for t in s.cell_triangles(r, c) {
             let n = face_normal(&t);
             let h = (p - t[0]).dot(&n);
-            let dist = h - radius;
-            if dist >= margin {
+            if h < 0.0 || h - radius >= margin {
                 continue;
             }
             let q = p - n * h;
-            let projects = h >= -depth_limit && footprint_contains(&t, &q);
-            if !(projects || (h < 0.0 && footprint_contains(&t, p))) {
-                continue;
-            }
-            let contact = SurfaceContact::at(q, n, dist);
-            if h >= 0.0 {
-                out.push(contact);
-            } else if inside.is_none_or(|o| dist > o.dist) {
-                inside = Some(contact);
+            if footprint_contains(&t, &q) {
+                out.push(SurfaceContact::at(q, n, h - radius));
             }
         }
-    }
-    if let Some(c) = inside {
-        out.push(c);
     }
     // Ridge edges.
     for (kind, r, c) in w.edges() {
@@ -79,7 +66,7 @@ pub(crate) fn ball_contacts_in(
         let q = a + d * t;
         let v = p - q;
         let len = v.norm();
-        if len - radius >= margin || len < 1e-12 || len > reach {
+        if len >= reach || len < 1e-12 {
             continue;
         }
         if s.edge_owns(kind, r, c, &a, &v) {
@@ -91,11 +78,39 @@ pub(crate) fn ball_contacts_in(
         let q = s.vertex(r, c);
         let v = p - q;
         let len = v.norm();
-        if len - radius >= margin || len < 1e-12 {
+        if len >= reach || len < 1e-12 {
             continue;
         }
         if s.vertex_owns(r, c, &q, &v) {
             out.push(SurfaceContact::at(q, v / len, len - radius));
         }
     }
+}
+
+/// The nearest face point to `p`, a point `depth` under the surface: among the faces within
+/// that distance that p projects onto, the one whose plane is nearest (the contact's `dist`
+/// is minus that distance). With none (a point under a valley projects off both its faces),
+/// the face straight above.
+fn shortest_exit(s: &Surface, p: &V3, depth: f64) -> Option<SurfaceContact> {
+    let w = s.window(p.x - depth, p.x + depth, p.y - depth, p.y + depth)?;
+    let mut best: Option<SurfaceContact> = None;
+    let mut above: Option<SurfaceContact> = None;
+    for (r, c) in w.cells() {
+        for t in s.cell_triangles(r, c) {
+            let n = face_normal(&t);
+            let h = (p - t[0]).dot(&n);
+            if h >= 0.0 {
+                continue;
+            }
+            let q = p - n * h;
+            let contact = SurfaceContact::at(q, n, h);
+            if footprint_contains(&t, &q) && best.is_none_or(|b| h > b.dist) {
+                best = Some(contact);
+            }
+            if above.is_none() && footprint_contains(&t, p) {
+                above = Some(contact);
+            }
+        }
+    }
+    best.or(above)
 }

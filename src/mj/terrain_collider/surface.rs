@@ -101,6 +101,27 @@ impl<'a> Surface<'a> {
         })
     }
 
+    /// The surface height straight under (or over) p, None beside the field.
+    pub fn height_under(&self, p: &V3) -> Option<f64> {
+        let fx = (p.x + self.half_x) / self.dx;
+        let fy = (p.y + self.half_y) / self.dy;
+        let (cmax, rmax) = ((self.ncol - 1) as f64, (self.nrow - 1) as f64);
+        if !(0.0..=cmax).contains(&fx) || !(0.0..=rmax).contains(&fy) {
+            return None;
+        }
+        let c = (fx as usize).min(self.ncol - 2);
+        let r = (fy as usize).min(self.nrow - 2);
+        let (u, v) = (fx - c as f64, fy - r as f64);
+        let z = |r: usize, c: usize| f64::from(self.data[r * self.ncol + c]) * self.scale_z;
+        let (z00, z01, z10, z11) = (z(r, c), z(r, c + 1), z(r + 1, c), z(r + 1, c + 1));
+        // Triangle (r,c)-(r,c+1)-(r+1,c+1) where u >= v, (r,c)-(r+1,c+1)-(r+1,c) otherwise.
+        Some(if u >= v {
+            z00 + (z01 - z00) * u + (z11 - z01) * v
+        } else {
+            z00 + (z10 - z00) * v + (z11 - z10) * u
+        })
+    }
+
     /// The highest sample in the window.
     pub fn max_height(&self, w: &Window) -> f64 {
         let mut top = f32::NEG_INFINITY;
