@@ -4,7 +4,7 @@
 //! parallel to a face touches it along a line whose ends the two balls already report.
 
 use super::contacts::{ContactSet, SurfaceContact};
-use super::sphere::ball_contacts_in;
+use super::sphere::ball_contacts;
 use super::surface::{Surface, V3};
 
 /// Parameters (s, t) of the closest points p0 + s u and q0 + t v of two lines, None when the
@@ -19,6 +19,16 @@ pub(crate) fn line_closest(p0: &V3, u: &V3, q0: &V3, v: &V3) -> Option<(f64, f64
         return None;
     }
     Some(((b * e - c * d) / den, (a * e - b * d) / den))
+}
+
+/// Whether q lies within `reach` of segment a-b seen from above: a cheap cull of the
+/// features of a long capsule's window that lie beside it.
+#[inline]
+pub(crate) fn near_in_plan(a: &V3, b: &V3, q: &V3, reach: f64) -> bool {
+    let (ab, aq) = (b.xy() - a.xy(), q.xy() - a.xy());
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 { (aq.dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (aq - ab * t).norm_squared() <= reach * reach
 }
 
 pub(crate) fn capsule_contacts(
@@ -41,8 +51,8 @@ pub(crate) fn capsule_contacts(
     if a.z.min(b.z) - reach > s.max_height(&w) {
         return;
     }
-    ball_contacts_in(s, &w, a, radius, margin, out);
-    ball_contacts_in(s, &w, b, radius, margin, out);
+    ball_contacts(s, a, radius, margin, out);
+    ball_contacts(s, b, radius, margin, out);
     let u = b - a;
     let uu = u.norm_squared();
     if uu < 1e-24 {
@@ -51,6 +61,9 @@ pub(crate) fn capsule_contacts(
     // Interior segment points against peak vertices.
     for (r, c) in w.samples() {
         let q = s.vertex(r, c);
+        if !near_in_plan(a, b, &q, reach) {
+            continue;
+        }
         let t = (q - a).dot(&u) / uu;
         if t <= 0.0 || t >= 1.0 {
             continue;
@@ -70,6 +83,9 @@ pub(crate) fn capsule_contacts(
             continue;
         };
         let d = e1 - e0;
+        if !near_in_plan(a, b, &((e0 + e1) * 0.5), reach + 0.5 * d.xy().norm()) {
+            continue;
+        }
         let Some((ts, te)) = line_closest(a, &u, &e0, &d) else {
             continue;
         };

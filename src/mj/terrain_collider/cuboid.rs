@@ -5,9 +5,9 @@
 
 use nalgebra::Matrix3;
 
-use super::capsule::line_closest;
+use super::capsule::{line_closest, near_in_plan};
 use super::contacts::{ContactSet, SurfaceContact};
-use super::sphere::ball_contacts_in;
+use super::sphere::ball_contacts;
 use super::surface::{Surface, V3};
 
 /// `center` and `axes` (columns: the box's x, y, z) in the heightfield frame; `half` the
@@ -24,7 +24,7 @@ pub(crate) fn box_contacts(
     // How deep a feature may sit inside the box and still push it out: anything up to the
     // box's full size (a corner, the box's thickness).
     let depth_limit = 2.0 * half.max();
-    let reach = margin + depth_limit;
+    let reach = margin;
     let Some(w) = s.window(
         center.x - ext.x - reach,
         center.x + ext.x + reach,
@@ -46,7 +46,7 @@ pub(crate) fn box_contacts(
         if p.z - margin > s.max_height(&w) {
             continue;
         }
-        ball_contacts_in(s, &w, &p, 0.0, margin, out);
+        ball_contacts(s, &p, 0.0, margin, out);
     }
     terrain_points_in_box(s, &w, center, axes, half, margin, true, out);
     edge_crossings(s, &w, &corner, axes, margin, depth_limit, out);
@@ -146,6 +146,10 @@ fn edge_crossings(
                         continue;
                     };
                     let d = e1 - e0;
+                    let mid = (e0 + e1) * 0.5;
+                    if !near_in_plan(&p0, &p1, &mid, margin + 0.5 * d.xy().norm()) {
+                        continue;
+                    }
                     let Some((ts, te)) = line_closest(&p0, &u, &e0, &d) else {
                         continue;
                     };
@@ -200,6 +204,9 @@ fn vertices_near_edge(
     let uu = u.norm_squared();
     for (r, c) in w.samples() {
         let v = s.vertex(r, c);
+        if !near_in_plan(p0, &(p0 + u), &v, margin) {
+            continue;
+        }
         let t = (v - p0).dot(u) / uu;
         if t <= 0.0 || t >= 1.0 {
             continue;

@@ -17,8 +17,8 @@ pub(crate) fn ball_contacts(s: &Surface, p: &V3, radius: f64, margin: f64, out: 
     ball_contacts_in(s, &w, p, radius, margin, out);
 }
 
-/// As [`ball_contacts`], over a window the caller already chose (it must cover the ball).
-pub(crate) fn ball_contacts_in(
+/// As [`ball_contacts`], over the ball's window.
+fn ball_contacts_in(
     s: &Surface,
     w: &Window,
     p: &V3,
