@@ -2,6 +2,9 @@
 
 use clap::Args;
 
+use crate::env::EnvConfig;
+use crate::mj::TerrainCollider;
+
 use super::policy_source::{PolicySource, builtin_policy, checkpoint_source};
 
 /// The robot a built-in policy drives when `--robot` is not given.
@@ -21,6 +24,8 @@ pub struct PolicyArgs {
     /// robot and refuses another.
     #[arg(long)]
     pub robot: Option<String>,
+    #[command(flatten)]
+    pub collider: ColliderArg,
 }
 
 impl PolicyArgs {
@@ -28,10 +33,36 @@ impl PolicyArgs {
     /// names.
     pub fn load(&self) -> anyhow::Result<PolicySource> {
         let robot = self.robot.as_deref().unwrap_or(DEFAULT_ROBOT);
-        if let Some(source) = builtin_policy(&self.policy, robot)? {
-            return Ok(source);
+        let mut source = match builtin_policy(&self.policy, robot)? {
+            Some(source) => source,
+            None => checkpoint_source(std::path::Path::new(&self.policy), self.robot.as_deref())?,
+        };
+        self.collider.apply(&mut source.env);
+        Ok(source)
+    }
+}
+
+/// `--collider`: the narrow phase the verb's envs use against heightfields.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct ColliderArg {
+    /// Terrain collider, mujoco or exact (default: what the checkpoint recorded, else the
+    /// robot TOML's `[terrain_contacts] collider`).
+    #[arg(long, value_name = "mujoco|exact")]
+    pub collider: Option<TerrainCollider>,
+}
+
+impl ColliderArg {
+    /// Sets `env.terrain_collider` when the flag was given.
+    pub fn apply(&self, env: &mut EnvConfig) {
+        if let Some(c) = self.collider {
+            env.terrain_collider = c.into();
         }
-        checkpoint_source(std::path::Path::new(&self.policy), self.robot.as_deref())
+    }
+
+    /// The flag's collider, else the robot's.
+    pub fn resolve(&self, robot: &crate::robot::Robot) -> TerrainCollider {
+        self.collider
+            .unwrap_or(robot.config.terrain_contacts.collider)
     }
 }
 

@@ -85,9 +85,12 @@ pub fn checkpoint_source(path: &Path, robot: Option<&str>) -> anyhow::Result<Pol
             asked_config.display()
         );
     }
+    // Driven on the contacts it was trained on, unless the verb's --collider says otherwise.
+    let mut env = policy.config().env.clone();
+    env.terrain_collider = policy.terrain_collider().into();
     Ok(PolicySource {
         robot_config,
-        env: policy.config().env.clone(),
+        env,
         name: policy.file().display().to_string(),
         policy: Box::new(policy),
     })

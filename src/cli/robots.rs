@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
+use super::args::ColliderArg;
 use crate::control::PdController;
 use crate::mj::Data;
 use crate::robot::{Robot, builtin_robot_configs};
@@ -19,6 +20,10 @@ pub struct RobotsArgs {
     /// seconds and report its base height and tilt.
     #[arg(long, value_name = "SECONDS")]
     pub simulate: Option<f64>,
+    // With --simulate: the terrain collider (default: each robot TOML's
+    // `[terrain_contacts] collider`).
+    #[command(flatten)]
+    pub collider: ColliderArg,
 }
 
 pub fn run(args: RobotsArgs) -> anyhow::Result<ExitCode> {
@@ -37,7 +42,7 @@ pub fn run(args: RobotsArgs) -> anyhow::Result<ExitCode> {
     );
     for path in &paths {
         match Robot::load(path) {
-            Ok(robot) => {
+            Ok(mut robot) => {
                 println!(
                     "{:<10} {:>4} {:>8.2} {:>5}  {:<28} {}",
                     robot.config.name,
@@ -48,6 +53,9 @@ pub fn run(args: RobotsArgs) -> anyhow::Result<ExitCode> {
                     path.display()
                 );
                 if let Some(seconds) = args.simulate {
+                    robot
+                        .use_terrain_collider(args.collider.resolve(&robot))
+                        .with_context(|| format!("{}: terrain collider", path.display()))?;
                     let (height, tilt) = hold_stand(&robot, seconds)
                         .with_context(|| format!("{}: standing test", path.display()))?;
                     println!(

@@ -35,6 +35,9 @@ pub struct EnvConfig {
     pub termination: TerminationConfig,
     /// Actions are clipped to +-this before scaling; positive.
     pub clip_actions: f64,
+    /// Narrow phase for the robot's geoms against heightfields: `robot` (the robot TOML's
+    /// `[terrain_contacts] collider`), `mujoco` or `exact`.
+    pub terrain_collider: super::ColliderChoice,
 }
 
 impl Default for EnvConfig {
@@ -54,6 +57,7 @@ impl Default for EnvConfig {
             randomization: RandomizationConfig::default(),
             termination: TerminationConfig::default(),
             clip_actions: 100.0,
+            terrain_collider: super::ColliderChoice::Robot,
         }
     }
 }

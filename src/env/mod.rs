@@ -1,6 +1,7 @@
 //! The vectorized locomotion environment: N envs of one robot on one terrain, stepped in
 //! rayon-parallel batches; observations, rewards, commands, resets, domain randomization.
 
+mod collider_choice;
 mod commands;
 mod config;
 mod env_slot;
@@ -11,6 +12,7 @@ mod rewards;
 mod robot_state;
 mod vec_env;
 
+pub use collider_choice::ColliderChoice;
 pub use commands::{Command, wrap_angle};
 pub use config::{
     CommandConfig, EnvConfig, GaitRewardConfig, ObsConfig, RandomizationConfig, RewardScales,

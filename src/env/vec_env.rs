@@ -184,6 +184,12 @@ impl VecEnv {
                 )
             }
         };
+        let mut robot = robot;
+        let collider = cfg
+            .terrain_collider
+            .resolve(robot.config.terrain_contacts.collider);
+        // On the final model (after a terrain rebuilt it), before the pool copies it.
+        robot.use_terrain_collider(collider)?;
         let scan = HeightScan::new(&scan_cfg);
         let pool = Arc::new(build_model_pool(&robot, &cfg.randomization, cfg.seed));
         let policy_dt = robot.model.timestep() * cfg.decimation as f64;
@@ -286,6 +292,12 @@ impl VecEnv {
     pub fn robot(&self) -> &Robot {
         &self.shared.robot
     }
+    /// The narrow phase the envs use against heightfields (the config's choice resolved
+    /// against the robot's).
+    pub fn terrain_collider(&self) -> crate::mj::TerrainCollider {
+        self.shared.robot.model.terrain_collider()
+    }
+
     pub fn config(&self) -> &EnvConfig {
         &self.shared.cfg
     }

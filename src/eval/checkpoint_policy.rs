@@ -32,6 +32,7 @@ pub struct CheckpointPolicy {
     tape: AcTape,
     layout: ObsLayout,
     config: TrainConfig,
+    terrain_collider: crate::mj::TerrainCollider,
     file: PathBuf,
 }
 
@@ -65,6 +66,7 @@ impl CheckpointPolicy {
             ac,
             layout: meta.observation_layout,
             config: meta.config,
+            terrain_collider: meta.terrain_collider,
             file,
         })
     }
@@ -72,6 +74,11 @@ impl CheckpointPolicy {
     /// The config the checkpoint was trained with (robot, env, networks).
     pub fn config(&self) -> &TrainConfig {
         &self.config
+    }
+
+    /// The terrain collider its training envs used (as the checkpoint recorded it).
+    pub fn terrain_collider(&self) -> crate::mj::TerrainCollider {
+        self.terrain_collider
     }
 
     /// The checkpoint file it was loaded from.

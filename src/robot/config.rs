@@ -2,7 +2,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::RobotError;
+use super::{RobotError, TerrainContacts};
 
 /// A robot description: which MJCF, which joints the policy drives and in what order, its feet,
 /// nominal pose, PD gains and gait. One TOML per robot in `configs/robots/`; any MJCF plus such
@@ -46,6 +46,9 @@ pub struct RobotConfig {
     pub termination_contact_bodies: Vec<String>,
     /// The gait the stage-1 rewards shape.
     pub gait: GaitConfig,
+    /// Which narrow phase the robot's geoms use against heightfields, and its arena.
+    #[serde(default)]
+    pub terrain_contacts: TerrainContacts,
 }
 
 fn default_base_body() -> String {
@@ -75,10 +78,19 @@ impl RobotConfig {
             path: path.to_path_buf(),
             source,
         })?;
-        toml::from_str(&text).map_err(|e| RobotError::Parse {
+        let config: RobotConfig = toml::from_str(&text).map_err(|e| RobotError::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
-        })
+        })?;
+        config
+            .terrain_contacts
+            .exact_arena_bytes()
+            .map_err(|e| RobotError::Invalid {
+                config: path.to_path_buf(),
+                key: "terrain_contacts.exact_arena",
+                reason: e.reason,
+            })?;
+        Ok(config)
     }
 
     /// The MJCF file this config names, resolved as documented on [`RobotConfig::mjcf`].

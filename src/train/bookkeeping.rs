@@ -32,6 +32,7 @@ impl CheckpointWriter {
                 observation_layout: env.actor_layout.clone(),
                 critic_layout: env.critic_layout.clone(),
                 config: cfg.clone(),
+                terrain_collider: env.terrain_collider(),
             },
         }
     }

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::TrainConfig;
 use crate::checkpoint::{self, CheckpointError, CheckpointMeta};
 use crate::env::ObsLayout;
+use crate::mj::TerrainCollider;
 use crate::nn::ParamStore;
 use crate::rl::{ActorCritic, LrSchedule, Ppo};
 
@@ -34,6 +35,16 @@ pub enum TrainingCheckpointError {
         which: &'static str,
         difference: String,
     },
+    /// The checkpoint was trained with another terrain collider than this run resolves.
+    #[error(
+        "checkpoint {path}: trained with terrain collider `{saved}`, this run uses `{current}` \
+         (set env.terrain_collider={saved} to continue it)"
+    )]
+    Collider {
+        path: PathBuf,
+        saved: TerrainCollider,
+        current: TerrainCollider,
+    },
 }
 
 /// The non-tensor part of a training checkpoint.
@@ -47,6 +58,10 @@ pub struct TrainingCheckpoint {
     pub critic_layout: ObsLayout,
     /// The config that produced it (metadata key `config`).
     pub config: TrainConfig,
+    /// The narrow phase the training envs used against heightfields, resolved from the config
+    /// and the robot (metadata key `extra.terrain_collider`; checkpoints written before it
+    /// was recorded read as `mujoco`, the only collider there was).
+    pub terrain_collider: TerrainCollider,
 }
 
 /// Metadata key `extra` of a training checkpoint; `L` is the critic's layout, read as JSON
@@ -58,6 +73,8 @@ struct Extra<L> {
     critic_layout: L,
     adam_steps: u64,
     learning_rate: f32,
+    #[serde(default)]
+    terrain_collider: TerrainCollider,
 }
 
 fn moment_store(like: &ParamStore, values: &[f32]) -> ParamStore {
@@ -110,6 +127,7 @@ pub fn save_training_checkpoint(
         critic_layout: &state.critic_layout,
         adam_steps: ppo.optimizer().steps(),
         learning_rate: ppo.learning_rate,
+        terrain_collider: state.terrain_collider,
     };
     meta.extra = to_json(path, "extra", &extra)?;
     checkpoint::save(path, &stores, &meta)
@@ -189,6 +207,7 @@ fn describe(
         observation_layout: from_json(path, "observation_layout", &meta.observation_layout)?,
         critic_layout: from_json(path, "extra.critic_layout", &extra.critic_layout)?,
         config: from_json(path, "config", &meta.config)?,
+        terrain_collider: extra.terrain_collider,
     };
     let optimizer = OptimizerState {
         adam_steps: extra.adam_steps,

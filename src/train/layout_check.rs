@@ -4,6 +4,7 @@ use std::path::Path;
 
 use super::checkpoint::{TrainingCheckpoint, TrainingCheckpointError};
 use crate::env::ObsLayout;
+use crate::mj::TerrainCollider;
 
 /// Fails, naming the checkpoint and the first difference, unless the checkpoint was trained on
 /// the `actor` and `critic` layouts.
@@ -29,4 +30,21 @@ pub fn check_layouts(
         }
     }
     Ok(())
+}
+
+/// Fails, naming the checkpoint and both colliders, unless the checkpoint was trained with
+/// `current` (a run continues on the contacts it started with).
+pub fn check_collider(
+    path: &Path,
+    checkpoint: &TrainingCheckpoint,
+    current: TerrainCollider,
+) -> Result<(), TrainingCheckpointError> {
+    if checkpoint.terrain_collider == current {
+        return Ok(());
+    }
+    Err(TrainingCheckpointError::Collider {
+        path: path.to_path_buf(),
+        saved: checkpoint.terrain_collider,
+        current,
+    })
 }

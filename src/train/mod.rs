@@ -21,6 +21,6 @@ pub use checkpoint::{
 pub use config::{MAX_THREADS, TrainConfig};
 pub use csv_record::{Record, RecordError, to_record};
 pub use iteration_row::{IterationRow, RewardTerms};
-pub use layout_check::check_layouts;
+pub use layout_check::{check_collider, check_layouts};
 pub use metrics::{Continued, MetricsCsv, MetricsError};
 pub use trainer::{CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainOutcome, train};

@@ -15,7 +15,7 @@ use super::TrainConfig;
 use super::bookkeeping::{Bookkeeping, CheckpointWriter};
 use super::checkpoint::{load_training_checkpoint, read_training_metadata};
 use super::iteration_row::IterationRow;
-use super::layout_check::check_layouts;
+use super::layout_check::{check_collider, check_layouts};
 use super::metrics::{Continued, MetricsCsv};
 use super::progress::Progress;
 use super::rollout::Rollout;
@@ -25,6 +25,7 @@ use super::update::Learner;
 use crate::atomic_write::remove_stale_temp_files;
 use crate::config::Validate;
 use crate::env::VecEnv;
+use crate::mj::TerrainCollider;
 use crate::rl::{ActorCritic, Ppo};
 use crate::robot::robot_config_path;
 
@@ -109,7 +110,12 @@ fn run(
     write_config(cfg, out_dir)?;
     let mut columns = IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
     columns.extend(stage.column_names(&env));
-    let metrics = open_metrics(out_dir, columns, opts.resume.then_some(start_iteration))?;
+    let metrics = open_metrics(
+        out_dir,
+        columns,
+        env.terrain_collider(),
+        opts.resume.then_some(start_iteration),
+    )?;
     let mut rollout = Rollout::new(&env, cfg.ppo.num_steps_per_env);
     let mut learner = Learner::new(&env);
     let progress = Progress::new(opts.progress, cfg.iterations, start_iteration);
@@ -184,6 +190,7 @@ fn resume_from_checkpoint(
     }
     let saved = read_training_metadata(checkpoint)?;
     check_layouts(checkpoint, &saved, &env.actor_layout, &env.critic_layout)?;
+    check_collider(checkpoint, &saved, env.terrain_collider())?;
     let state = load_training_checkpoint(checkpoint, ac, ppo)?;
     eprintln!(
         "resuming {} at iteration {}",
@@ -197,14 +204,15 @@ fn resume_from_checkpoint(
 fn open_metrics(
     out_dir: &Path,
     columns: Vec<String>,
+    collider: TerrainCollider,
     resume_after: Option<usize>,
 ) -> anyhow::Result<MetricsCsv> {
     let path = out_dir.join(METRICS_FILE);
     let Some(iteration) = resume_after else {
-        return MetricsCsv::create(&path, columns).context("starting metrics.csv");
+        return MetricsCsv::create(&path, columns, collider).context("starting metrics.csv");
     };
-    let (metrics, continued) =
-        MetricsCsv::resume_after(&path, columns, iteration).context("continuing metrics.csv")?;
+    let (metrics, continued) = MetricsCsv::resume_after(&path, columns, collider, iteration)
+        .context("continuing metrics.csv")?;
     match continued {
         Continued::Kept { dropped: 0, .. } => {}
         Continued::Kept { rows, dropped } => eprintln!(
