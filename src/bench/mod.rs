@@ -1,6 +1,7 @@
 //! Benchmarks behind `gaitforge bench ...`: each returns a JSON object that the CLI prints as
 //! its last line. What each measures: `docs/bench.md`.
 
+mod collider_figures;
 mod gemm_peak;
 mod learner;
 mod learner_amp;

@@ -3,13 +3,15 @@ use std::time::Instant;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde_json::json;
+use serde_json::{Value, json};
 
-use super::sim_raw::RawStepper;
+use super::collider_figures::{
+    counting_warnings, distinct, exact_over_mujoco, stage_shares, warnings_by_kind,
+};
+use super::sim_raw::{RawStepper, robot_copy};
 use super::stats::median;
-use crate::env::{EnvConfig, VecEnv};
-use crate::mj::{self, Model};
-use crate::robot::Robot;
+use crate::env::{EnvConfig, ModelVariant, VecEnv};
+use crate::mj::{self, Model, TerrainCollider};
 
 /// Options of `gaitforge bench sim` (the full environment).
 #[derive(Debug, Clone)]
@@ -32,23 +34,48 @@ pub struct EnvSimOptions {
     /// With more than one thread: also time env and raw slices on one thread, alternating
     /// with the others in every round, and report the thread scaling measured in the same run.
     pub compare_one_thread: bool,
+    /// Terrain colliders to measure, each with its own envs, taking turns in every round.
+    pub colliders: Vec<TerrainCollider>,
+}
+
+/// Timed totals of one collider's side of the run.
+#[derive(Debug, Clone, Default)]
+struct Tally {
+    env: (usize, f64),
+    raw: (u64, f64),
+    round_ratios: Vec<f64>,
+    prefilter_off: (u64, f64),
+    one_thread_env: (usize, f64),
+    one_thread_raw: (u64, f64),
+    warning_messages: u64,
 }
 
 /// Steps the full env (PD, physics, state capture, rewards, resets, observations) and, in the
-/// same run, raw MuJoCo stepping of the same models and states with the same substeps.
+/// same run, raw MuJoCo stepping of the same models and states with the same substeps. With
+/// several terrain colliders each gets its own envs and raw copies, and every round times all
+/// of them in turn; the top-level figures are the first collider's, `per_collider` has each
+/// one's.
 pub fn env_sim_bench(
     robot_config: &Path,
     terrain: Option<&Path>,
     opts: &EnvSimOptions,
 ) -> anyhow::Result<serde_json::Value> {
+    let colliders = distinct(&opts.colliders)?;
     let base = EnvConfig {
         num_envs: opts.envs,
         ..EnvConfig::default()
     };
     let cfg = crate::config::with_overrides(&base, &opts.overrides, "env config")?;
     let decimation = cfg.decimation;
-    let mut env = VecEnv::new(robot_config, terrain, cfg, opts.threads)?;
-    let len = env.num_envs() * env.num_actions();
+    let mut envs = Vec::with_capacity(colliders.len());
+    for &c in &colliders {
+        let cfg = EnvConfig {
+            terrain_collider: c.into(),
+            ..cfg.clone()
+        };
+        envs.push(VecEnv::new(robot_config, terrain, cfg, opts.threads)?);
+    }
+    let len = envs[0].num_envs() * envs[0].num_actions();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     // A few batches generated up front, so the timing holds no random-number cost.
     let batches: Vec<Vec<f32>> = (0..8)
@@ -64,78 +91,65 @@ pub fn env_sim_bench(
                 .collect()
         })
         .collect();
-    for b in batches.iter().take(4) {
-        env.step(b);
+    for env in &mut envs {
+        for b in batches.iter().take(4) {
+            env.step(b);
+        }
     }
 
     // The raw side steps copies of the env's own MuJoCo states with the env's own (randomized)
     // models, so both sides simulate the same robots on the same ground: the ratio is the cost
     // of everything the env adds to MuJoCo (PD per substep, state capture, rewards, resets,
-    // observations). The two sides alternate in short slices, so a change in machine load hits
-    // both alike.
-    let pool = env.model_pool();
-    let models: Vec<&Model> = pool.iter().map(|v| &v.model).collect();
-    let instances = (0..env.num_envs())
-        .map(|i| {
-            let m = env.variant_index(i);
-            (m, env.data(i).duplicate(models[m]))
-        })
-        .collect();
-    // The PD law needs only the robot's joint layout and gains, the same in every model.
-    let robot = Robot::load(robot_config)?;
-    let mut raw = RawStepper::new(&robot, models, instances, opts.threads, decimation)?;
-    for _ in 0..4 {
-        raw.batch();
+    // observations). The sides alternate in short slices, so a change in machine load hits
+    // all alike.
+    let pools: Vec<_> = envs.iter().map(|env| env.model_pool()).collect();
+    // Each raw side resets a failed instance with its robot's model, so that is a copy of the
+    // env's own (terrain, collider and arena included).
+    let mut robots = Vec::with_capacity(envs.len());
+    for env in &envs {
+        robots.push(robot_copy(env.robot(), env.robot().model.clone())?);
     }
-    if opts.profile {
-        raw.enable_profile();
+    let mut raws = Vec::with_capacity(envs.len());
+    for ((env, pool), robot) in envs.iter().zip(&pools).zip(&robots) {
+        let models: Vec<&Model> = pool.iter().map(|v| &v.model).collect();
+        let instances = (0..env.num_envs())
+            .map(|i| {
+                let m = env.variant_index(i);
+                (m, env.data(i).duplicate(models[m]))
+            })
+            .collect();
+        let mut raw = RawStepper::new(robot, models, instances, opts.threads, decimation)?;
+        for _ in 0..4 {
+            raw.batch();
+        }
+        if opts.profile {
+            raw.enable_profile();
+        }
+        raws.push(raw);
     }
     let rounds = opts.rounds.max(1);
     let slice = opts.seconds / rounds as f64;
-    let (mut env_steps, mut env_time) = (0usize, 0.0f64);
-    let (mut raw_steps, mut raw_time) = (0u64, 0.0f64);
-    let mut round_ratios = Vec::with_capacity(rounds);
     let prefilter = mj::hfield_prefilter_enabled();
-    let (mut off_steps, mut off_time) = (0u64, 0.0f64);
     let one_thread = opts.compare_one_thread && opts.threads > 1;
-    let (mut single_env, mut single_raw) = ((0usize, 0.0f64), (0u64, 0.0f64));
+    let mut tallies = vec![Tally::default(); colliders.len()];
     for _ in 0..rounds {
-        let (steps, e_time) = env_slice(&mut env, &batches, slice);
-        let (r_steps, r_time) = raw.run_for(slice);
-        if opts.compare_prefilter {
-            mj::set_hfield_prefilter(false);
-            let (s, t) = raw.run_for(slice);
-            mj::set_hfield_prefilter(prefilter);
-            off_steps += s;
-            off_time += t;
+        for ((env, raw), t) in envs.iter_mut().zip(&mut raws).zip(&mut tallies) {
+            let (timed, warned) = counting_warnings(|| -> anyhow::Result<()> {
+                time_round(env, raw, t, &batches, slice, opts, one_thread, prefilter)
+            });
+            timed?;
+            t.warning_messages += warned;
         }
-        if one_thread {
-            env.set_threads(1)?;
-            raw.set_threads(1)?;
-            let (steps, time) = env_slice(&mut env, &batches, slice);
-            single_env.0 += steps;
-            single_env.1 += time;
-            let (s, t) = raw.run_for(slice);
-            single_raw.0 += s;
-            single_raw.1 += t;
-            env.set_threads(opts.threads)?;
-            raw.set_threads(opts.threads)?;
-        }
-        let e_rate = (steps * env.num_envs() * decimation) as f64 / e_time;
-        round_ratios.push(e_rate / (r_steps as f64 / r_time));
-        env_steps += steps;
-        env_time += e_time;
-        raw_steps += r_steps;
-        raw_time += r_time;
     }
-    let env_steps_per_s = (env_steps * env.num_envs()) as f64 / env_time;
-    let env_physics_per_s = env_steps_per_s * decimation as f64;
-    let raw_per_s = raw_steps as f64 / raw_time;
-    let median_ratio = median(round_ratios.clone());
-    let raw_off_per_s = opts.compare_prefilter.then(|| off_steps as f64 / off_time);
-    let env_one_per_s = one_thread.then(|| (single_env.0 * env.num_envs()) as f64 / single_env.1);
-    let raw_one_per_s = one_thread.then(|| single_raw.0 as f64 / single_raw.1);
-    Ok(json!({
+    let mut per_collider = serde_json::Map::new();
+    let mut rates = Vec::new();
+    for (k, &c) in colliders.iter().enumerate() {
+        let figures = side_figures(&envs[k], &raws[k], &pools[k], &tallies[k], decimation, opts);
+        rates.push((c, figures["env_steps_per_s"].as_f64().unwrap_or(f64::NAN)));
+        per_collider.insert(c.name().into(), Value::Object(figures));
+    }
+    let env = &envs[0];
+    let mut report = json!({
         "bench": "sim_env",
         "robot": env.robot().config.name,
         "terrain": terrain.map(|t| t.display().to_string()),
@@ -143,32 +157,123 @@ pub fn env_sim_bench(
         "threads": env.threads(),
         "decimation": decimation,
         "random_actions": opts.random_actions,
-        "policy_steps": env_steps * env.num_envs(),
-        "seconds": env_time,
-        "raw_seconds": raw_time,
         "rounds": rounds,
+        "hfield_prefilter": prefilter,
+        "env_overrides": opts.overrides,
+        "terrain_colliders": colliders.iter().map(|c| c.name()).collect::<Vec<_>>(),
+        "exact_over_mujoco_steps_per_s": exact_over_mujoco(&rates),
+    });
+    let top = report.as_object_mut().expect("a JSON object");
+    if let Some(Value::Object(first)) = per_collider.get(colliders[0].name()) {
+        top.extend(first.clone());
+    }
+    top.insert("per_collider".into(), Value::Object(per_collider));
+    Ok(report)
+}
+
+/// One round of one collider's side: env and raw slices, and the comparison slices asked for.
+#[allow(clippy::too_many_arguments)]
+fn time_round(
+    env: &mut VecEnv,
+    raw: &mut RawStepper,
+    t: &mut Tally,
+    batches: &[Vec<f32>],
+    slice: f64,
+    opts: &EnvSimOptions,
+    one_thread: bool,
+    prefilter: bool,
+) -> anyhow::Result<()> {
+    let decimation = env.config().decimation;
+    let (steps, e_time) = env_slice(env, batches, slice);
+    let (r_steps, r_time) = raw.run_for(slice);
+    if opts.compare_prefilter {
+        mj::set_hfield_prefilter(false);
+        let (s, time) = raw.run_for(slice);
+        mj::set_hfield_prefilter(prefilter);
+        t.prefilter_off.0 += s;
+        t.prefilter_off.1 += time;
+    }
+    if one_thread {
+        env.set_threads(1)?;
+        raw.set_threads(1)?;
+        let (steps, time) = env_slice(env, batches, slice);
+        t.one_thread_env.0 += steps;
+        t.one_thread_env.1 += time;
+        let (s, time) = raw.run_for(slice);
+        t.one_thread_raw.0 += s;
+        t.one_thread_raw.1 += time;
+        env.set_threads(opts.threads)?;
+        raw.set_threads(opts.threads)?;
+    }
+    let e_rate = (steps * env.num_envs() * decimation) as f64 / e_time;
+    t.round_ratios.push(e_rate / (r_steps as f64 / r_time));
+    t.env.0 += steps;
+    t.env.1 += e_time;
+    t.raw.0 += r_steps;
+    t.raw.1 += r_time;
+    Ok(())
+}
+
+/// The figures of one collider's side.
+fn side_figures(
+    env: &VecEnv,
+    raw: &RawStepper,
+    pool: &[ModelVariant],
+    t: &Tally,
+    decimation: usize,
+    opts: &EnvSimOptions,
+) -> serde_json::Map<String, Value> {
+    let n = env.num_envs();
+    let env_steps_per_s = (t.env.0 * n) as f64 / t.env.1;
+    let env_physics_per_s = env_steps_per_s * decimation as f64;
+    let raw_per_s = t.raw.0 as f64 / t.raw.1;
+    let raw_off_per_s = opts
+        .compare_prefilter
+        .then(|| t.prefilter_off.0 as f64 / t.prefilter_off.1);
+    let one_thread = t.one_thread_env.1 > 0.0;
+    let env_one_per_s = one_thread.then(|| (t.one_thread_env.0 * n) as f64 / t.one_thread_env.1);
+    let raw_one_per_s = one_thread.then(|| t.one_thread_raw.0 as f64 / t.one_thread_raw.1);
+    let env_data = (0..n).map(|i| env.data(i));
+    let arena_high_water = env_data
+        .clone()
+        .map(|d| d.arena_high_water())
+        .max()
+        .unwrap_or(0)
+        .max(raw.arena_high_water());
+    let profile = raw.profile();
+    let figures = json!({
+        "policy_steps": t.env.0 * n,
+        "seconds": t.env.1,
+        "raw_seconds": t.raw.1,
         "env_steps_per_s": env_steps_per_s,
         "env_physics_steps_per_s": env_physics_per_s,
         "raw_physics_steps_per_s": raw_per_s,
         "overhead_ratio": env_physics_per_s / raw_per_s,
-        "overhead_ratio_median_round": median_ratio,
-        "overhead_ratio_rounds": round_ratios,
+        "overhead_ratio_median_round": median(t.round_ratios.clone()),
+        "overhead_ratio_rounds": t.round_ratios,
         "bytes_per_env": env.bytes_per_env(),
         "raw_bytes_per_env": raw.bytes_per_instance(),
         "model_pool_bytes": pool.iter().map(|v| v.model.bytes()).sum::<usize>(),
+        "arena_bytes": env.robot().model.arena_bytes(),
+        "arena_high_water": arena_high_water,
+        "warnings": warnings_by_kind(env_data.chain(raw.datas())),
+        "warning_messages": t.warning_messages,
         "episodes": env.counters.episodes,
         "physics_blowups": env.counters.physics_blowups,
         "raw_fatal_errors": raw.fatal_errors(),
-        "raw_profile": raw.profile(),
-        "hfield_prefilter": prefilter,
+        "raw_stage_shares": stage_shares(&profile),
+        "raw_profile": profile,
         "raw_physics_steps_per_s_prefilter_off": raw_off_per_s,
         "prefilter_speedup": raw_off_per_s.map(|r| raw_per_s / r),
         "env_steps_per_s_one_thread": env_one_per_s,
         "thread_scaling": env_one_per_s.map(|r| env_steps_per_s / r),
         "raw_physics_steps_per_s_one_thread": raw_one_per_s,
         "raw_thread_scaling": raw_one_per_s.map(|r| raw_per_s / r),
-        "env_overrides": opts.overrides,
-    }))
+    });
+    match figures {
+        Value::Object(map) => map,
+        _ => unreachable!("json! of an object"),
+    }
 }
 
 /// Env steps (cycling through `batches` of actions) for at least `seconds`, and at least one:

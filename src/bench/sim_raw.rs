@@ -4,8 +4,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde_json::json;
 
+use super::collider_figures::{
+    counting_warnings, distinct, exact_over_mujoco, stage_shares, warnings_by_kind,
+};
 use crate::control::PdController;
-use crate::mj::{self, Data, Model};
+use crate::mj::{self, Data, Model, TerrainCollider};
 use crate::robot::Robot;
 
 /// Options of `gaitforge bench sim --raw`.
@@ -20,6 +23,11 @@ pub struct RawSimOptions {
     /// Also report where MuJoCo spends the step (its stage timers) and the mean contact,
     /// constraint-row and solver-iteration counts.
     pub profile: bool,
+    /// Terrain colliders to measure; with several, each gets `seconds` in all, in `rounds`
+    /// alternating slices.
+    pub colliders: Vec<TerrainCollider>,
+    /// Alternating slices per collider when there are several.
+    pub rounds: usize,
 }
 
 impl Default for RawSimOptions {
@@ -30,6 +38,8 @@ impl Default for RawSimOptions {
             substeps: 4,
             seconds: 3.0,
             profile: false,
+            colliders: vec![TerrainCollider::Mujoco],
+            rounds: 6,
         }
     }
 }
@@ -210,6 +220,26 @@ impl<'a> RawStepper<'a> {
             .max()
             .unwrap_or(0)
     }
+
+    /// The instances' data blocks.
+    pub fn datas(&self) -> impl Iterator<Item = &Data> {
+        self.instances.iter().map(|(_, d)| d)
+    }
+
+    /// Warnings per kind over all instances (see [`warnings_by_kind`]).
+    pub fn warnings(&self) -> serde_json::Value {
+        warnings_by_kind(self.datas())
+    }
+}
+
+/// `robot`'s config matched with `model` (a copy of its model, or one with terrain added).
+pub fn robot_copy(robot: &Robot, model: Model) -> Result<Robot, crate::robot::RobotError> {
+    Robot::from_parts(
+        robot.config.clone(),
+        robot.config_path.clone(),
+        robot.mjcf_path.clone(),
+        model,
+    )
 }
 
 fn worker_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
@@ -252,45 +282,96 @@ impl StepTally {
 }
 
 /// Steps `envs` data instances of the robot's own model (its flat floor), each standing under
-/// the PD controller, and reports physics steps per second.
+/// the PD controller, and reports physics steps per second. With several colliders each has
+/// its own copy of the model and its own instances, and they take turns in `rounds` slices;
+/// the top-level figures are the first collider's, `per_collider` has each one's.
 pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serde_json::Value> {
-    let instances = (0..opts.envs)
-        .map(|i| {
-            let mut d = Data::new(&robot.model);
-            // Spread envs so none share a contact configuration bit for bit.
-            robot.place_standing(&mut d, [0.0, 0.0], 0.001 * (i % 7) as f64);
-            (0, d)
-        })
-        .collect();
-    let mut stepper = RawStepper::new(
-        robot,
-        vec![&robot.model],
-        instances,
-        opts.threads,
-        opts.substeps,
-    )?;
-    for _ in 0..10 {
-        stepper.batch();
+    let colliders = distinct(&opts.colliders)?;
+    // One robot per collider: an instance is reset with its robot's model, which must be the
+    // one it steps with (the exact arena changes the data block's size).
+    let mut robots = Vec::with_capacity(colliders.len());
+    for &c in &colliders {
+        let mut r = robot_copy(robot, robot.model.clone())?;
+        r.use_terrain_collider(c)?;
+        robots.push(r);
     }
-    if opts.profile {
-        stepper.enable_profile();
+    let mut steppers = Vec::with_capacity(robots.len());
+    for robot in &robots {
+        let model = &robot.model;
+        let instances = (0..opts.envs)
+            .map(|i| {
+                let mut d = Data::new(model);
+                // Spread envs so none share a contact configuration bit for bit.
+                robot.place_standing(&mut d, [0.0, 0.0], 0.001 * (i % 7) as f64);
+                (0, d)
+            })
+            .collect();
+        let mut stepper =
+            RawStepper::new(robot, vec![model], instances, opts.threads, opts.substeps)?;
+        for _ in 0..10 {
+            stepper.batch();
+        }
+        if opts.profile {
+            stepper.enable_profile();
+        }
+        steppers.push(stepper);
     }
-    let (steps, elapsed) = stepper.run_for(opts.seconds);
+    let rounds = if colliders.len() > 1 { opts.rounds.max(1) } else { 1 };
+    let slice = opts.seconds / rounds as f64;
+    // (physics steps, seconds, warning messages) per collider.
+    let mut tallies = vec![(0u64, 0.0f64, 0u64); colliders.len()];
+    for _ in 0..rounds {
+        for (stepper, tally) in steppers.iter_mut().zip(&mut tallies) {
+            let ((steps, elapsed), warned) = counting_warnings(|| stepper.run_for(slice));
+            tally.0 += steps;
+            tally.1 += elapsed;
+            tally.2 += warned;
+        }
+    }
+    let mut per_collider = serde_json::Map::new();
+    let mut rates = Vec::new();
+    for (k, &c) in colliders.iter().enumerate() {
+        let (stepper, (steps, elapsed, warned)) = (&steppers[k], tallies[k]);
+        let profile = stepper.profile();
+        rates.push((c, steps as f64 / elapsed));
+        per_collider.insert(
+            c.name().into(),
+            json!({
+                "physics_steps": steps,
+                "seconds": elapsed,
+                "physics_steps_per_s": steps as f64 / elapsed,
+                "bytes_per_env": stepper.bytes_per_instance(),
+                "arena_bytes": robots[k].model.arena_bytes(),
+                "arena_high_water": stepper.arena_high_water(),
+                "unstable_steps": stepper.unstable_steps(),
+                "fatal_errors": stepper.fatal_errors(),
+                "warnings": stepper.warnings(),
+                "warning_messages": warned,
+                "stage_shares": stage_shares(&profile),
+                "profile": profile,
+            }),
+        );
+    }
+    let first = &per_collider[colliders[0].name()];
     Ok(json!({
         "bench": "sim_raw",
         "robot": robot.config.name,
         "envs": opts.envs,
         "threads": opts.threads,
         "substeps": opts.substeps,
-        "physics_steps": steps,
-        "seconds": elapsed,
-        "physics_steps_per_s": steps as f64 / elapsed,
-        "bytes_per_env": stepper.bytes_per_instance(),
-        "arena_high_water_bytes": stepper.arena_high_water(),
-        "unstable_steps": stepper.unstable_steps(),
-        "fatal_errors": stepper.fatal_errors(),
-        "profile": stepper.profile(),
+        "physics_steps": first["physics_steps"],
+        "seconds": first["seconds"],
+        "physics_steps_per_s": first["physics_steps_per_s"],
+        "bytes_per_env": first["bytes_per_env"],
+        "arena_high_water_bytes": first["arena_high_water"],
+        "unstable_steps": first["unstable_steps"],
+        "fatal_errors": first["fatal_errors"],
+        "profile": first["profile"],
         "hfield_prefilter": mj::hfield_prefilter_enabled(),
         "mujoco_version": mj::linked_version_string(),
+        "terrain_colliders": colliders.iter().map(|c| c.name()).collect::<Vec<_>>(),
+        "rounds": rounds,
+        "per_collider": per_collider,
+        "exact_over_mujoco_steps_per_s": exact_over_mujoco(&rates),
     }))
 }

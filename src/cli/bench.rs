@@ -12,6 +12,7 @@ use crate::bench::{
     EnvSimOptions, RawSimOptions, TerrainScaleOptions, env_sim_bench, learner_bench, raw_sim_bench,
     terrain_scale_bench,
 };
+use crate::mj::TerrainCollider;
 use crate::robot::{Robot, find_robot_config};
 use crate::shipped_files::shipped_path;
 
@@ -75,8 +76,9 @@ pub struct SimArgs {
     /// Minimum measuring time, s.
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
-    /// Alternate env and raw measuring slices this many times (the env bench), so load
-    /// changes on a shared machine hit both sides alike.
+    /// Alternate env and raw measuring slices this many times (the env bench; the raw bench
+    /// too when --collider names several), so load changes on a shared machine hit all sides
+    /// alike.
     #[arg(long, default_value_t = 6)]
     pub rounds: usize,
     /// Terrain preset (the env bench; default: the robot's flat floor).
@@ -104,6 +106,11 @@ pub struct SimArgs {
     /// same rounds, and report `thread_scaling` and `raw_thread_scaling`.
     #[arg(long)]
     pub compare_one_thread: bool,
+    /// Terrain colliders, a comma list of mujoco and exact; with several, each is timed in
+    /// turn in every round and the report adds `per_collider` and
+    /// `exact_over_mujoco_steps_per_s`.
+    #[arg(long, value_delimiter = ',', default_value = "mujoco", value_name = "mujoco,exact")]
+    pub collider: Vec<TerrainCollider>,
 }
 
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
@@ -142,6 +149,8 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     substeps: args.substeps,
                     seconds: args.seconds,
                     profile: args.profile,
+                    colliders: args.collider.clone(),
+                    rounds: args.rounds,
                 };
                 eprintln!(
                     "stepping {} x {} raw for {:.1} s with {} thread(s)...",
@@ -159,6 +168,7 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
                     profile: args.profile,
                     compare_prefilter: args.compare_prefilter,
                     compare_one_thread: args.compare_one_thread,
+                    colliders: args.collider.clone(),
                 };
                 eprintln!(
                     "stepping {} envs of {} and raw MuJoCo, {:.1} s each in alternating slices, with {} thread(s)...",
