@@ -506,3 +506,93 @@ fn a_checkpoint_refuses_another_robot_naming_both() {
         String::from_utf8_lossy(&ok.stderr)
     );
 }
+
+#[test]
+fn sim_bench_alternates_terrain_colliders() {
+    let figures = |report: &serde_json::Value, rate: &str| {
+        assert_eq!(
+            report["terrain_colliders"],
+            serde_json::json!(["mujoco", "exact"]),
+            "{report}"
+        );
+        let per = &report["per_collider"];
+        let mut rates = Vec::new();
+        for c in ["mujoco", "exact"] {
+            let f = &per[c];
+            rates.push(f[rate].as_f64().unwrap());
+            assert!(rates.last().unwrap() > &0.0, "{c}: {f}");
+            assert!(f["bytes_per_env"].as_u64().unwrap() > 0, "{c}: {f}");
+            assert!(f["arena_high_water"].as_u64().unwrap() > 0, "{c}: {f}");
+            for kind in ["contact_full", "constraint_full", "bad_qacc"] {
+                assert!(f["warnings"][kind].is_u64(), "{c}: {kind} in {f}");
+            }
+            assert!(f["warning_messages"].is_u64(), "{c}: {f}");
+        }
+        let ratio = report["exact_over_mujoco_steps_per_s"].as_f64().unwrap();
+        assert!(
+            (ratio - rates[1] / rates[0]).abs() < 1e-9 * ratio,
+            "{report}"
+        );
+        // The top level repeats the first collider's figures.
+        assert_eq!(report[rate], per["mujoco"][rate], "{report}");
+        per.clone()
+    };
+    let env = json_report(&[
+        "bench",
+        "sim",
+        "--envs",
+        "2",
+        "--seconds",
+        "0.04",
+        "--rounds",
+        "2",
+        "--terrain",
+        "terrains/curriculum.toml",
+        "--collider",
+        "mujoco,exact",
+        "--profile",
+    ]);
+    let per = figures(&env, "env_steps_per_s");
+    for c in ["mujoco", "exact"] {
+        let shares = &per[c]["raw_stage_shares"];
+        assert!(shares["collision"].as_f64().unwrap() > 0.0, "{c}: {shares}");
+        assert!(shares["solver"].as_f64().unwrap() > 0.0, "{c}: {shares}");
+        assert_eq!(per[c]["overhead_ratio_rounds"].as_array().unwrap().len(), 2);
+    }
+    // The hexapod's exact arena is 1.5 MiB; MuJoCo's collider keeps the MJCF's 4 MiB.
+    assert_eq!(per["exact"]["arena_bytes"], 1536 * 1024, "{per}");
+    assert_eq!(per["mujoco"]["arena_bytes"], 4 << 20, "{per}");
+    let raw = json_report(&[
+        "bench",
+        "sim",
+        "--raw",
+        "--envs",
+        "2",
+        "--seconds",
+        "0.04",
+        "--rounds",
+        "2",
+        "--collider",
+        "mujoco,exact",
+    ]);
+    let per = figures(&raw, "physics_steps_per_s");
+    let arena = per["mujoco"]["bytes_per_env"].as_u64().unwrap()
+        - per["exact"]["bytes_per_env"].as_u64().unwrap();
+    assert_eq!(arena, (4 << 20) - 1536 * 1024, "{per}");
+
+    for bad in ["bogus", "mujoco,bogus"] {
+        let out = gaitforge(&["bench", "sim", "--raw", "--collider", bad]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains("unknown terrain collider `bogus` (expected mujoco or exact)"),
+            "{stderr}"
+        );
+    }
+    let out = gaitforge(&["eval", "gait", "--policy", "zero", "--collider", "prisms"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("--collider"),
+        "{stderr}"
+    );
+}

@@ -329,3 +329,61 @@ fn every_shipped_config_and_preset_passes() {
         assert!(cfg.is_ok(), "{}: {}", path.display(), cfg.unwrap_err());
     }
 }
+
+#[test]
+fn terrain_contacts_of_the_robot_and_the_env_are_checked() {
+    let hexapod = std::fs::read_to_string("configs/robots/hexapod.toml").unwrap();
+    let robot = |name: &str, from: &str, to: &str| {
+        assert!(hexapod.contains(from), "{from}");
+        let path = scratch(name).with_extension("toml");
+        std::fs::write(&path, hexapod.replace(from, to)).unwrap();
+        path
+    };
+    let bad_collider = robot("collider", "collider = \"mujoco\"", "collider = \"prisms\"");
+    let bad_arena = robot("arena", "exact_arena = \"1.5M\"", "exact_arena = \"1.5Q\"");
+    let zero_arena = robot(
+        "zero-arena",
+        "exact_arena = \"1.5M\"",
+        "exact_arena = \"0K\"",
+    );
+    for (i, (path, inner)) in [
+        (&bad_collider, "collider = \"prisms\""),
+        (
+            &bad_arena,
+            "key `terrain_contacts.exact_arena`: \"1.5Q\" is not a size",
+        ),
+        (
+            &zero_arena,
+            "key `terrain_contacts.exact_arena`: \"0K\" must be positive",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let set = format!("robot={}", path.display());
+        let stderr = refused(&format!("robot-contacts-{i}"), &[&set]);
+        assert!(stderr.contains("key `robot`"), "{stderr}");
+        assert!(stderr.contains(&path.display().to_string()), "{stderr}");
+        assert!(stderr.contains(inner), "{stderr}");
+    }
+    assert!(
+        refused(
+            "collider-variant",
+            &[&format!("robot={}", bad_collider.display())]
+        )
+        .contains("expected `mujoco` or `exact`")
+    );
+    let stderr = refused("env-collider", &["env.terrain_collider=prisms"]);
+    assert!(
+        stderr.contains("env.terrain_collider")
+            && stderr.contains("expected one of `robot`, `mujoco`, `exact`"),
+        "{stderr}"
+    );
+    for value in ["robot", "mujoco", "exact"] {
+        let set = format!("env.terrain_collider={value}");
+        load_toml_with_overrides::<TrainConfig>(Path::new(CONFIG), &[set]).unwrap();
+    }
+    for path in [bad_collider, bad_arena, zero_arena] {
+        std::fs::remove_file(path).unwrap();
+    }
+}

@@ -4,6 +4,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use gaitforge::config::load_toml_with_overrides;
+use gaitforge::env::ColliderChoice;
+use gaitforge::mj::TerrainCollider;
 use gaitforge::train::{
     CHECKPOINT_FILE, METRICS_FILE, RunOptions, TrainConfig, check_layouts, read_training_metadata,
     train,
@@ -198,7 +200,15 @@ fn shipped_checkpoints_load_and_metrics_keep_their_header() {
             let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
             text.lines().next().unwrap().to_string()
         };
-        assert_eq!(header(&dir), header(&shipped), "{policy}");
+        // Rows now end with the run's terrain collider; the shipped runs predate the column
+        // and were all trained with MuJoCo's collider, which their checkpoints read back as.
+        assert_eq!(
+            header(&dir),
+            format!("{},terrain_collider", header(&shipped)),
+            "{policy}"
+        );
+        assert_eq!(meta.terrain_collider, TerrainCollider::Mujoco, "{policy}");
+        assert_eq!(fresh.terrain_collider, TerrainCollider::Mujoco, "{policy}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
@@ -414,5 +424,45 @@ fn a_killed_run_resumes_with_each_iteration_once() {
         .filter(|name| name.contains(".tmp-"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_collider_is_recorded_and_a_resume_with_another_is_refused() {
+    let dir = run_dir("collider");
+    let stop = AtomicBool::new(false);
+    let mut cfg = tiny(1);
+    cfg.env.terrain_collider = ColliderChoice::Exact;
+    train(&cfg, &dir, &quiet(false), &stop).unwrap();
+    let meta = read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap();
+    assert_eq!(meta.terrain_collider, TerrainCollider::Exact);
+    let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    let lines: Vec<&str> = metrics.lines().collect();
+    assert_eq!(lines.len(), 2, "{metrics}");
+    assert!(lines[0].ends_with(",terrain_collider"), "{metrics}");
+    assert!(lines[1].ends_with(",exact"), "{metrics}");
+
+    // The hexapod's own choice is mujoco: resuming with `robot` is another collider.
+    let mut other = tiny(2);
+    other.env.terrain_collider = ColliderChoice::Robot;
+    let err = format!(
+        "{:#}",
+        train(&other, &dir, &quiet(true), &stop).unwrap_err()
+    );
+    assert!(
+        err.contains("terrain collider `exact`") && err.contains("`mujoco`"),
+        "{err}"
+    );
+    assert!(err.contains(CHECKPOINT_FILE), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap(),
+        metrics
+    );
+    // With the same collider it continues.
+    cfg.iterations = 2;
+    assert_eq!(
+        train(&cfg, &dir, &quiet(true), &stop).unwrap().iterations,
+        2
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

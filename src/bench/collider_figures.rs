@@ -77,7 +77,10 @@ mod tests {
     #[test]
     fn ratio_needs_both_and_duplicates_collapse() {
         use TerrainCollider::{Exact, Mujoco};
-        assert_eq!(exact_over_mujoco(&[(Mujoco, 200.0), (Exact, 300.0)]), Some(1.5));
+        assert_eq!(
+            exact_over_mujoco(&[(Mujoco, 200.0), (Exact, 300.0)]),
+            Some(1.5)
+        );
         assert_eq!(exact_over_mujoco(&[(Mujoco, 200.0)]), None);
         assert_eq!(distinct(&[Exact, Mujoco, Exact]).unwrap(), [Exact, Mujoco]);
         assert!(distinct(&[]).is_err());

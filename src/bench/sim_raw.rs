@@ -316,7 +316,11 @@ pub fn raw_sim_bench(robot: &Robot, opts: &RawSimOptions) -> anyhow::Result<serd
         }
         steppers.push(stepper);
     }
-    let rounds = if colliders.len() > 1 { opts.rounds.max(1) } else { 1 };
+    let rounds = if colliders.len() > 1 {
+        opts.rounds.max(1)
+    } else {
+        1
+    };
     let slice = opts.seconds / rounds as f64;
     // (physics steps, seconds, warning messages) per collider.
     let mut tallies = vec![(0u64, 0.0f64, 0u64); colliders.len()];

@@ -109,7 +109,12 @@ pub struct SimArgs {
     /// Terrain colliders, a comma list of mujoco and exact; with several, each is timed in
     /// turn in every round and the report adds `per_collider` and
     /// `exact_over_mujoco_steps_per_s`.
-    #[arg(long, value_delimiter = ',', default_value = "mujoco", value_name = "mujoco,exact")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "mujoco",
+        value_name = "mujoco,exact"
+    )]
     pub collider: Vec<TerrainCollider>,
 }
 

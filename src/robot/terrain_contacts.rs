@@ -62,7 +62,9 @@ impl Robot {
 /// rounded up to whole bytes. Must be positive.
 pub fn parse_byte_size(text: &str) -> Result<usize, String> {
     let bad = || {
-        format!("{text:?} is not a size: give bytes or a number with K, M, G or T, e.g. \"1536K\" or \"1.5M\"")
+        format!(
+            "{text:?} is not a size: give bytes or a number with K, M, G or T, e.g. \"1536K\" or \"1.5M\""
+        )
     };
     let trimmed = text.trim();
     let (number, shift) = match trimmed.chars().last().map(|c| c.to_ascii_uppercase()) {
@@ -81,7 +83,7 @@ pub fn parse_byte_size(text: &str) -> Result<usize, String> {
         }
         (value * (1u64 << shift) as f64).ceil()
     };
-    if !(bytes >= 1.0) {
+    if bytes < 1.0 {
         return Err(format!("{text:?} must be positive"));
     }
     if bytes > (isize::MAX as f64) {
@@ -102,7 +104,9 @@ mod tests {
         assert_eq!(parse_byte_size("1G"), Ok(1 << 30));
         assert_eq!(parse_byte_size("65536"), Ok(65536));
         assert_eq!(parse_byte_size("0.001K"), Ok(2));
-        for bad in ["", "M", "1.5", "-1M", "1.5X", "abc", "0", "0K", "nanM", "infK"] {
+        for bad in [
+            "", "M", "1.5", "-1M", "1.5X", "abc", "0", "0K", "nanM", "infK",
+        ] {
             assert!(parse_byte_size(bad).is_err(), "{bad:?}");
         }
     }
@@ -113,8 +117,8 @@ mod tests {
             collider: TerrainCollider::Mujoco,
             exact_arena: Some("1536K".into()),
         };
-        let mjcf = crate::shipped_files::shipped_path(std::path::Path::new("mjcf/hexapod.xml"))
-            .unwrap();
+        let mjcf =
+            crate::shipped_files::shipped_path(std::path::Path::new("mjcf/hexapod.xml")).unwrap();
         let mut model = Model::from_xml_path(&mjcf).unwrap();
         let own = model.arena_bytes();
         contacts.apply(&mut model, TerrainCollider::Mujoco).unwrap();

@@ -289,12 +289,25 @@ mod tests {
         );
         let message = err.to_string();
         assert!(message.contains("metrics.csv"), "{message}");
-        assert!(message.contains("`mujoco`") && message.contains("`exact`"), "{message}");
+        assert!(
+            message.contains("`mujoco`") && message.contains("`exact`"),
+            "{message}"
+        );
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
         // Only the rows kept count: rows after the checkpoint go whatever they recorded.
-        std::fs::write(&path, "iteration,x,terrain_collider\n1,0.5,exact\n2,1,mujoco\n").unwrap();
+        std::fs::write(
+            &path,
+            "iteration,x,terrain_collider\n1,0.5,exact\n2,1,mujoco\n",
+        )
+        .unwrap();
         let (_, continued) = MetricsCsv::resume_after(&path, columns(), EXACT, 1).unwrap();
-        assert_eq!(continued, Continued::Kept { rows: 1, dropped: 1 });
+        assert_eq!(
+            continued,
+            Continued::Kept {
+                rows: 1,
+                dropped: 1
+            }
+        );
     }
 
     #[test]
@@ -307,8 +320,18 @@ mod tests {
             Err(MetricsError::Collider { .. })
         ));
         let (mut csv, continued) = MetricsCsv::resume_after(&path, columns(), MUJOCO, 2).unwrap();
-        assert_eq!(continued, Continued::Kept { rows: 2, dropped: 0 });
-        csv.row(&Row { iteration: 3, x: 2.0 }).unwrap();
+        assert_eq!(
+            continued,
+            Continued::Kept {
+                rows: 2,
+                dropped: 0
+            }
+        );
+        csv.row(&Row {
+            iteration: 3,
+            x: 2.0,
+        })
+        .unwrap();
         drop(csv);
         assert_eq!(
             std::fs::read_to_string(&path).unwrap(),
