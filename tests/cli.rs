@@ -537,21 +537,23 @@ fn sim_bench_alternates_terrain_colliders() {
         assert_eq!(report[rate], per["mujoco"][rate], "{report}");
         per.clone()
     };
-    let env = json_report(&[
-        "bench",
-        "sim",
-        "--envs",
-        "2",
-        "--seconds",
-        "0.04",
-        "--rounds",
-        "2",
-        "--terrain",
-        "terrains/curriculum.toml",
-        "--collider",
-        "mujoco,exact",
-        "--profile",
-    ]);
+    // Two instances, two short rounds of each collider.
+    let tiny = |mode: &[&'static str]| {
+        let mut args = vec![
+            "bench",
+            "sim",
+            "--envs",
+            "2",
+            "--seconds",
+            "0.04",
+            "--rounds",
+            "2",
+        ];
+        args.extend_from_slice(&["--collider", "mujoco,exact"]);
+        args.extend_from_slice(mode);
+        json_report(&args)
+    };
+    let env = tiny(&["--terrain", "terrains/curriculum.toml", "--profile"]);
     let per = figures(&env, "env_steps_per_s");
     for c in ["mujoco", "exact"] {
         let shares = &per[c]["raw_stage_shares"];
@@ -562,19 +564,7 @@ fn sim_bench_alternates_terrain_colliders() {
     // The hexapod's exact arena is 1.5 MiB; MuJoCo's collider keeps the MJCF's 4 MiB.
     assert_eq!(per["exact"]["arena_bytes"], 1536 * 1024, "{per}");
     assert_eq!(per["mujoco"]["arena_bytes"], 4 << 20, "{per}");
-    let raw = json_report(&[
-        "bench",
-        "sim",
-        "--raw",
-        "--envs",
-        "2",
-        "--seconds",
-        "0.04",
-        "--rounds",
-        "2",
-        "--collider",
-        "mujoco,exact",
-    ]);
+    let raw = tiny(&["--raw"]);
     let per = figures(&raw, "physics_steps_per_s");
     let arena = per["mujoco"]["bytes_per_env"].as_u64().unwrap()
         - per["exact"]["bytes_per_env"].as_u64().unwrap();

@@ -215,3 +215,33 @@ fn describe(
     };
     Ok((state, optimizer))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metadata_without_a_collider_reads_as_mujoco() {
+        let old = serde_json::json!({
+            "iteration": 3,
+            "robot": "hexapod",
+            "critic_layout": null,
+            "adam_steps": 12,
+            "learning_rate": 0.001,
+        });
+        let extra: Extra<serde_json::Value> = serde_json::from_value(old.clone()).unwrap();
+        assert_eq!(extra.terrain_collider, TerrainCollider::Mujoco);
+        let mut new = old;
+        new["terrain_collider"] = "exact".into();
+        let extra: Extra<serde_json::Value> = serde_json::from_value(new.clone()).unwrap();
+        assert_eq!(extra.terrain_collider, TerrainCollider::Exact);
+        new["terrain_collider"] = "prisms".into();
+        let err = from_json::<Extra<serde_json::Value>>(Path::new("c.safetensors"), "extra", &new)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("c.safetensors") && err.contains("prisms"),
+            "{err}"
+        );
+    }
+}
