@@ -5,7 +5,7 @@
 
 use super::contacts::{ContactSet, SurfaceContact};
 use super::sphere::ball_contacts;
-use super::surface::{Surface, V3};
+use super::surface::{Surface, V3, Window};
 
 /// Parameters (s, t) of the closest points p0 + s u and q0 + t v of two lines, None when the
 /// lines are (nearly) parallel.
@@ -21,14 +21,33 @@ pub(crate) fn line_closest(p0: &V3, u: &V3, q0: &V3, v: &V3) -> Option<(f64, f64
     Some(((b * e - c * d) / den, (a * e - b * d) / den))
 }
 
-/// Whether q lies within `reach` of segment a-b seen from above: a cheap cull of the
-/// features of a long capsule's window that lie beside it.
-#[inline]
-pub(crate) fn near_in_plan(a: &V3, b: &V3, q: &V3, reach: f64) -> bool {
-    let (ab, aq) = (b.xy() - a.xy(), q.xy() - a.xy());
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 { (aq.dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (aq - ab * t).norm_squared() <= reach * reach
+/// Splits segment a + t (b - a), 0 <= t < 1, into pieces about one grid cell long, and calls
+/// `visit(window, t0, t1)` for each piece whose window (its box widened by `reach`) holds
+/// ground that high: a long, slanted capsule or box edge only pays for the cells along it.
+pub(crate) fn for_pieces(
+    s: &Surface,
+    a: &V3,
+    b: &V3,
+    reach: f64,
+    mut visit: impl FnMut(&Window, f64, f64),
+) {
+    let u = b - a;
+    let n = ((u.xy().norm() / s.cell()).ceil() as usize).clamp(1, 64);
+    for k in 0..n {
+        let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+        let (p, q) = (a + u * t0, a + u * t1);
+        let Some(w) = s.window(
+            p.x.min(q.x) - reach,
+            p.x.max(q.x) + reach,
+            p.y.min(q.y) - reach,
+            p.y.max(q.y) + reach,
+        ) else {
+            continue;
+        };
+        if p.z.min(q.z) - reach <= s.max_height(&w) {
+            visit(&w, t0, t1);
+        }
+    }
 }
 
 pub(crate) fn capsule_contacts(
@@ -58,48 +77,44 @@ pub(crate) fn capsule_contacts(
     if uu < 1e-24 {
         return;
     }
-    // Interior segment points against peak vertices.
-    for (r, c) in w.samples() {
-        let q = s.vertex(r, c);
-        if !near_in_plan(a, b, &q, reach) {
-            continue;
+    for_pieces(s, a, b, reach, |w, t0, t1| {
+        // Interior segment points (of this piece) against peak vertices.
+        for (r, c) in w.samples() {
+            let q = s.vertex(r, c);
+            let t = (q - a).dot(&u) / uu;
+            if t <= 0.0 || t >= 1.0 || t < t0 || t >= t1 {
+                continue;
+            }
+            let v = a + u * t - q;
+            let len = v.norm();
+            if len - radius >= margin || len < 1e-12 {
+                continue;
+            }
+            if s.vertex_owns(r, c, &q, &v) {
+                out.push(SurfaceContact::at(q, v / len, len - radius));
+            }
         }
-        let t = (q - a).dot(&u) / uu;
-        if t <= 0.0 || t >= 1.0 {
-            continue;
+        // Interior segment points against ridge edges.
+        for (kind, r, c) in w.edges() {
+            let Some((e0, e1)) = s.edge(kind, r, c) else {
+                continue;
+            };
+            let d = e1 - e0;
+            let Some((ts, te)) = line_closest(a, &u, &e0, &d) else {
+                continue;
+            };
+            if ts <= 0.0 || ts >= 1.0 || ts < t0 || ts >= t1 || te <= 0.0 || te >= 1.0 {
+                continue;
+            }
+            let q = e0 + d * te;
+            let v = a + u * ts - q;
+            let len = v.norm();
+            if len - radius >= margin || len < 1e-12 {
+                continue;
+            }
+            if s.edge_owns(kind, r, c, &e0, &v) {
+                out.push(SurfaceContact::at(q, v / len, len - radius));
+            }
         }
-        let v = a + u * t - q;
-        let len = v.norm();
-        if len - radius >= margin || len < 1e-12 {
-            continue;
-        }
-        if s.vertex_owns(r, c, &q, &v) {
-            out.push(SurfaceContact::at(q, v / len, len - radius));
-        }
-    }
-    // Interior segment points against ridge edges.
-    for (kind, r, c) in w.edges() {
-        let Some((e0, e1)) = s.edge(kind, r, c) else {
-            continue;
-        };
-        let d = e1 - e0;
-        if !near_in_plan(a, b, &((e0 + e1) * 0.5), reach + 0.5 * d.xy().norm()) {
-            continue;
-        }
-        let Some((ts, te)) = line_closest(a, &u, &e0, &d) else {
-            continue;
-        };
-        if ts <= 0.0 || ts >= 1.0 || te <= 0.0 || te >= 1.0 {
-            continue;
-        }
-        let q = e0 + d * te;
-        let v = a + u * ts - q;
-        let len = v.norm();
-        if len - radius >= margin || len < 1e-12 {
-            continue;
-        }
-        if s.edge_owns(kind, r, c, &e0, &v) {
-            out.push(SurfaceContact::at(q, v / len, len - radius));
-        }
-    }
+    });
 }

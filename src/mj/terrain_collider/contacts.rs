@@ -46,6 +46,10 @@ impl ContactSet {
         }
     }
 
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
     pub fn as_slice(&self) -> &[SurfaceContact] {
         &self.items[..self.len]
     }

@@ -5,10 +5,10 @@
 
 use nalgebra::Matrix3;
 
-use super::capsule::{line_closest, near_in_plan};
+use super::capsule::{for_pieces, line_closest};
 use super::contacts::{ContactSet, SurfaceContact};
 use super::sphere::ball_contacts;
-use super::surface::{Surface, V3};
+use super::surface::{Surface, V3, Window};
 
 /// `center` and `axes` (columns: the box's x, y, z) in the heightfield frame; `half` the
 /// half-sizes.
@@ -49,7 +49,7 @@ pub(crate) fn box_contacts(
         ball_contacts(s, &p, 0.0, margin, out);
     }
     terrain_points_in_box(s, &w, center, axes, half, margin, true, out);
-    edge_crossings(s, &w, &corner, axes, margin, depth_limit, out);
+    edge_crossings(s, &corner, axes, margin, depth_limit, out);
     if out.len() == 0 {
         // Rough ground can poke into a box where no terrain feature is the ground's local
         // support along any box face (a steep cone inside a tilted box): push each point
@@ -64,7 +64,7 @@ pub(crate) fn box_contacts(
 #[allow(clippy::too_many_arguments)]
 fn terrain_points_in_box(
     s: &Surface,
-    w: &super::surface::Window,
+    w: &Window,
     center: &V3,
     axes: &Matrix3<f64>,
     half: &V3,
@@ -117,14 +117,12 @@ fn terrain_points_in_box(
 /// each segment is its side's local support along it.
 fn edge_crossings(
     s: &Surface,
-    w: &super::surface::Window,
     corner: &dyn Fn(usize) -> V3,
     axes: &Matrix3<f64>,
     margin: f64,
     depth_limit: f64,
     out: &mut ContactSet,
 ) {
-    let top = s.max_height(w);
     for axis in 0..3 {
         let (j, k) = ((axis + 1) % 3, (axis + 2) % 3);
         for sj in [0usize, 1] {
@@ -132,83 +130,74 @@ fn edge_crossings(
                 let start = (sj << j) | (sk << k);
                 let p0 = corner(start);
                 let p1 = corner(start | 1 << axis);
-                if p0.z.min(p1.z) - margin > top {
-                    continue;
-                }
                 // Outward normals of the two faces that meet at this edge.
                 let sign = |bit: usize| if bit == 1 { 1.0 } else { -1.0 };
                 let f1: V3 = axes.column(j) * sign(sj);
                 let f2: V3 = axes.column(k) * sign(sk);
                 let u = p1 - p0;
-                vertices_near_edge(s, w, &p0, &u, &f1, &f2, margin, out);
-                for (kind, r, c) in w.edges() {
-                    let Some((e0, e1)) = s.edge(kind, r, c) else {
-                        continue;
-                    };
-                    let d = e1 - e0;
-                    let mid = (e0 + e1) * 0.5;
-                    if !near_in_plan(&p0, &p1, &mid, margin + 0.5 * d.xy().norm()) {
-                        continue;
+                for_pieces(s, &p0, &p1, margin, |w, t0, t1| {
+                    vertices_near_edge(s, w, &p0, &u, (t0, t1), (&f1, &f2), margin, out);
+                    for (kind, r, c) in w.edges() {
+                        let Some((e0, e1)) = s.edge(kind, r, c) else {
+                            continue;
+                        };
+                        let d = e1 - e0;
+                        let Some((ts, te)) = line_closest(&p0, &u, &e0, &d) else {
+                            continue;
+                        };
+                        if ts <= 0.0 || ts >= 1.0 || ts < t0 || ts >= t1 || te <= 0.0 || te >= 1.0 {
+                            continue;
+                        }
+                        let mut n = u.cross(&d);
+                        let len = n.norm();
+                        if len < 1e-12 * u.norm() * d.norm() {
+                            continue;
+                        }
+                        n /= len;
+                        if n.z < 0.0 {
+                            n = -n;
+                        }
+                        if n.z < 1e-9 {
+                            continue;
+                        }
+                        let q = e0 + d * te;
+                        let dist = (p0 + u * ts - q).dot(&n);
+                        if dist >= margin || dist < -depth_limit {
+                            continue;
+                        }
+                        // The box edge is the box's support along -n, the terrain edge the
+                        // terrain's along +n.
+                        if n.dot(&f1) > 1e-9 || n.dot(&f2) > 1e-9 {
+                            continue;
+                        }
+                        if s.edge_supports(kind, r, c, &e0, &n) {
+                            out.push(SurfaceContact::at(q, n, dist));
+                        }
                     }
-                    let Some((ts, te)) = line_closest(&p0, &u, &e0, &d) else {
-                        continue;
-                    };
-                    if ts <= 0.0 || ts >= 1.0 || te <= 0.0 || te >= 1.0 {
-                        continue;
-                    }
-                    let mut n = u.cross(&d);
-                    let len = n.norm();
-                    if len < 1e-12 * u.norm() * d.norm() {
-                        continue;
-                    }
-                    n /= len;
-                    if n.z < 0.0 {
-                        n = -n;
-                    }
-                    if n.z < 1e-9 {
-                        continue;
-                    }
-                    let q = e0 + d * te;
-                    let dist = (p0 + u * ts - q).dot(&n);
-                    if dist >= margin || dist < -depth_limit {
-                        continue;
-                    }
-                    // The box edge is the box's support along -n, the terrain edge the
-                    // terrain's along +n.
-                    if n.dot(&f1) > 1e-9 || n.dot(&f2) > 1e-9 {
-                        continue;
-                    }
-                    if s.edge_supports(kind, r, c, &e0, &n) {
-                        out.push(SurfaceContact::at(q, n, dist));
-                    }
-                }
+                });
             }
         }
     }
 }
 
-/// Terrain vertices within `margin` of a box edge p0 + t u (0 < t < 1) whose outward face
-/// normals are f1 and f2, along a direction both the vertex and the edge are their side's
-/// support in.
-#[allow(clippy::too_many_arguments)]
+/// Terrain vertices within `margin` of the piece [t0, t1) of box edge p0 + t u (0 < t < 1),
+/// whose outward face normals are f1 and f2, along a direction both the vertex and the edge
+/// are their side's support in.
 fn vertices_near_edge(
     s: &Surface,
-    w: &super::surface::Window,
+    w: &Window,
     p0: &V3,
     u: &V3,
-    f1: &V3,
-    f2: &V3,
+    (t0, t1): (f64, f64),
+    (f1, f2): (&V3, &V3),
     margin: f64,
     out: &mut ContactSet,
 ) {
     let uu = u.norm_squared();
     for (r, c) in w.samples() {
         let v = s.vertex(r, c);
-        if !near_in_plan(p0, &(p0 + u), &v, margin) {
-            continue;
-        }
         let t = (v - p0).dot(u) / uu;
-        if t <= 0.0 || t >= 1.0 {
+        if t <= 0.0 || t >= 1.0 || t < t0 || t >= t1 {
             continue;
         }
         let gap = p0 + u * t - v;

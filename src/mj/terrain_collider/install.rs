@@ -3,6 +3,7 @@
 //! the exact collider and otherwise calls the function MuJoCo had there, so models that keep
 //! MuJoCo's collider, and every other geom pair, run MuJoCo's own code.
 
+use std::cell::RefCell;
 use std::ffi::c_int;
 use std::sync::OnceLock;
 
@@ -180,31 +181,45 @@ unsafe fn exact(
         // The geom in the heightfield frame.
         let p = hmat.transpose() * (gpos - hpos);
         let r = hmat.transpose() * gmat;
-        let mut set = ContactSet::new();
-        match shape {
-            Shape::Sphere => sphere::ball_contacts(&surface, &p, gsize.x, margin, &mut set),
-            Shape::Capsule => {
-                let axis: V3 = r.column(2) * gsize.y;
-                capsule::capsule_contacts(
-                    &surface,
-                    &(p - axis),
-                    &(p + axis),
-                    gsize.x,
-                    margin,
-                    &mut set,
-                )
+        SCRATCH.with_borrow_mut(|set| {
+            set.clear();
+            collide(shape, &surface, &p, &r, &gsize, margin, set);
+            for (i, c) in set.as_slice().iter().enumerate() {
+                let out = &mut *con.add(i);
+                let pos = hmat * c.pos + hpos;
+                let normal = hmat * c.normal;
+                out.dist = c.dist;
+                out.pos = [pos.x, pos.y, pos.z];
+                out.normal = [normal.x, normal.y, normal.z];
+                out.tangent = [0.0; 3];
             }
-            Shape::Box => cuboid::box_contacts(&surface, &p, &r, &gsize, margin, &mut set),
+            Some(set.len() as c_int)
+        })
+    }
+}
+
+thread_local! {
+    /// One contact set per thread, reused: a fresh one per call would clear and copy its
+    /// 50 slots for every geom near the ground on every step.
+    static SCRATCH: RefCell<ContactSet> = RefCell::new(ContactSet::new());
+}
+
+/// The contacts of one geom (pose in the heightfield frame) with the surface.
+fn collide(
+    shape: Shape,
+    surface: &Surface,
+    p: &V3,
+    r: &Matrix3<f64>,
+    gsize: &V3,
+    margin: f64,
+    set: &mut ContactSet,
+) {
+    match shape {
+        Shape::Sphere => sphere::ball_contacts(surface, p, gsize.x, margin, set),
+        Shape::Capsule => {
+            let axis: V3 = r.column(2) * gsize.y;
+            capsule::capsule_contacts(surface, &(p - axis), &(p + axis), gsize.x, margin, set)
         }
-        for (i, c) in set.as_slice().iter().enumerate() {
-            let out = &mut *con.add(i);
-            let pos = hmat * c.pos + hpos;
-            let normal = hmat * c.normal;
-            out.dist = c.dist;
-            out.pos = [pos.x, pos.y, pos.z];
-            out.normal = [normal.x, normal.y, normal.z];
-            out.tangent = [0.0; 3];
-        }
-        Some(set.len() as c_int)
+        Shape::Box => cuboid::box_contacts(surface, p, r, gsize, margin, set),
     }
 }

@@ -122,6 +122,11 @@ impl<'a> Surface<'a> {
         })
     }
 
+    /// The larger grid spacing, m.
+    pub fn cell(&self) -> f64 {
+        self.dx.max(self.dy)
+    }
+
     /// The highest sample in the window.
     pub fn max_height(&self, w: &Window) -> f64 {
         let mut top = f32::NEG_INFINITY;
@@ -254,22 +259,106 @@ fn falls_away(w: &V3, dirs: impl Iterator<Item = V3>) -> bool {
 
 impl Window {
     /// Cells (r, c) of the window: rows r0..r1, columns c0..c1 (upper samples excluded).
-    pub fn cells(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (self.r0..self.r1).flat_map(move |r| (self.c0..self.c1).map(move |c| (r, c)))
+    pub fn cells(&self) -> GridIter {
+        GridIter::new(
+            self.r0,
+            self.r1.saturating_sub(1),
+            self.c0,
+            self.c1.saturating_sub(1),
+        )
+        .nonempty(self.r1 > self.r0 && self.c1 > self.c0)
     }
 
-    pub fn samples(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (self.r0..=self.r1).flat_map(move |r| (self.c0..=self.c1).map(move |c| (r, c)))
+    pub fn samples(&self) -> GridIter {
+        GridIter::new(self.r0, self.r1, self.c0, self.c1)
     }
 
     /// Every edge with both ends in the window, once.
-    pub fn edges(&self) -> impl Iterator<Item = (EdgeKind, usize, usize)> + '_ {
-        self.samples().flat_map(move |(r, c)| {
-            EdgeKind::ALL.into_iter().filter_map(move |k| {
-                let (re, ce) = k.end(r, c);
-                (re <= self.r1 && ce <= self.c1).then_some((k, r, c))
-            })
-        })
+    pub fn edges(&self) -> EdgeIter {
+        EdgeIter {
+            samples: self.samples(),
+            w: *self,
+            at: None,
+            kind: 0,
+        }
+    }
+}
+
+/// Row-major walk over an inclusive block of grid indices (plain loops, no adapters: this
+/// runs for every geom near the ground on every step).
+pub(crate) struct GridIter {
+    r: usize,
+    c: usize,
+    c0: usize,
+    r1: usize,
+    c1: usize,
+    done: bool,
+}
+
+impl GridIter {
+    fn new(r0: usize, r1: usize, c0: usize, c1: usize) -> Self {
+        GridIter {
+            r: r0,
+            c: c0,
+            c0,
+            r1,
+            c1,
+            done: r0 > r1 || c0 > c1,
+        }
+    }
+
+    fn nonempty(mut self, yes: bool) -> Self {
+        self.done |= !yes;
+        self
+    }
+}
+
+impl Iterator for GridIter {
+    type Item = (usize, usize);
+
+    #[inline]
+    fn next(&mut self) -> Option<(usize, usize)> {
+        if self.done {
+            return None;
+        }
+        let here = (self.r, self.c);
+        if self.c < self.c1 {
+            self.c += 1;
+        } else if self.r < self.r1 {
+            self.r += 1;
+            self.c = self.c0;
+        } else {
+            self.done = true;
+        }
+        Some(here)
+    }
+}
+
+pub(crate) struct EdgeIter {
+    samples: GridIter,
+    w: Window,
+    at: Option<(usize, usize)>,
+    kind: usize,
+}
+
+impl Iterator for EdgeIter {
+    type Item = (EdgeKind, usize, usize);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if self.kind == 3 || self.at.is_none() {
+                self.at = Some(self.samples.next()?);
+                self.kind = 0;
+            }
+            let (r, c) = self.at?;
+            let kind = EdgeKind::ALL[self.kind];
+            self.kind += 1;
+            let (re, ce) = kind.end(r, c);
+            if re <= self.w.r1 && ce <= self.w.c1 {
+                return Some((kind, r, c));
+            }
+        }
     }
 }
 
