@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use gaitforge::env::{EnvConfig, ObsBlock, VecEnv};
+use gaitforge::env::{ColliderChoice, EnvConfig, ObsBlock, VecEnv};
 use gaitforge::mj::ObjKind;
 use gaitforge::robot::robot_config_path;
 use rand::{RngExt, SeedableRng};
@@ -65,7 +65,19 @@ fn rollout(threads: usize, terrain: Option<&str>) -> Vec<u32> {
 
 /// As [`rollout`], on `first` threads for the first half and `second` for the rest.
 fn rollout_switching(first: usize, second: usize, terrain: Option<&str>) -> Vec<u32> {
-    let mut e = env("go1", terrain, small(6), first);
+    rollout_with("go1", ColliderChoice::Robot, first, second, terrain)
+}
+
+fn rollout_with(
+    robot: &str,
+    collider: ColliderChoice,
+    first: usize,
+    second: usize,
+    terrain: Option<&str>,
+) -> Vec<u32> {
+    let mut cfg = small(6);
+    cfg.terrain_collider = collider;
+    let mut e = env(robot, terrain, cfg, first);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let mut bits = Vec::new();
     for step in 0..60 {
@@ -103,6 +115,18 @@ fn switching_the_thread_count_mid_run_changes_nothing() {
 fn rollouts_on_the_curriculum_terrain_are_bitwise_identical_across_threads() {
     let preset = "terrains/curriculum.toml";
     assert_eq!(rollout(1, Some(preset)), rollout(2, Some(preset)));
+}
+
+#[test]
+fn rollouts_with_the_exact_terrain_collider_are_bitwise_identical_across_threads() {
+    let preset = Some("terrains/curriculum.toml");
+    for robot in ["go1", "hexapod"] {
+        let exact = |threads| rollout_with(robot, ColliderChoice::Exact, threads, threads, preset);
+        let one = exact(1);
+        assert_eq!(one, exact(2), "{robot}");
+        // The choice took effect: MuJoCo's collider steps the same envs differently.
+        assert_ne!(one, rollout_with(robot, ColliderChoice::Mujoco, 1, 1, preset), "{robot}");
+    }
 }
 
 #[test]
