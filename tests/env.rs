@@ -125,7 +125,11 @@ fn rollouts_with_the_exact_terrain_collider_are_bitwise_identical_across_threads
         let one = exact(1);
         assert_eq!(one, exact(2), "{robot}");
         // The choice took effect: MuJoCo's collider steps the same envs differently.
-        assert_ne!(one, rollout_with(robot, ColliderChoice::Mujoco, 1, 1, preset), "{robot}");
+        assert_ne!(
+            one,
+            rollout_with(robot, ColliderChoice::Mujoco, 1, 1, preset),
+            "{robot}"
+        );
     }
 }
 

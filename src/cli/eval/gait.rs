@@ -11,11 +11,16 @@ use crate::atomic_write::write_atomic;
 use crate::cli::args::{JsonArg, PolicyArgs};
 use crate::cli::policy_source::PolicySource;
 use crate::eval::{GaitEvalConfig, GaitReport, eval_gait, gait_diagram_png, velocity_tracking_png};
+use crate::shipped_files::shipped_path;
 
 #[derive(Debug, Args)]
 pub struct GaitArgs {
     #[command(flatten)]
     pub source: PolicyArgs,
+    /// Terrain preset to walk on (default: the robot's flat floor), e.g. terrains/flat.toml
+    /// for a flat heightfield, where `--collider` decides the foot contacts.
+    #[arg(long, value_name = "PRESET.toml")]
+    pub terrain: Option<PathBuf>,
     /// Folder for gait.png, velocity.png and gait.json.
     #[arg(long, value_name = "DIR", default_value = "eval")]
     pub out: PathBuf,
@@ -42,7 +47,8 @@ pub struct GaitOutcome {
 }
 
 pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<GaitOutcome> {
-    let mut env = source.evaluation_env(None)?;
+    let terrain = args.terrain.as_deref().map(shipped_path).transpose()?;
+    let mut env = source.evaluation_env(terrain.as_deref())?;
     let mut eval = GaitEvalConfig {
         discard_s: args.discard_s,
         contact_threshold_n: args.contact_threshold,
