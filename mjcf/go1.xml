@@ -55,13 +55,19 @@
       terrain module adds <asset><hfield .../></asset> and an hfield geom by editing the XML
       string; give it the floor's contact attributes (contype, conaffinity, priority, condim,
       friction, solref, solimp), and drop or keep the floor.
-    - <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>; inertias computed
+    - <option timestep="0.005" integrator="implicitfast" cone="pyramidal"> with midphase off; inertias computed
       from the geoms, link masses set with geom mass= (inertiafromgeom="true").
   Checked with MuJoCo 3.17.0 (Python): mass, 5 s PD stand, 0.3 m drop, commands past the limits.
 -->
 <mujoco model="go1">
   <compiler angle="radian" inertiafromgeom="true" autolimits="true"/>
-  <option timestep="0.005" integrator="implicitfast" cone="pyramidal"/>
+  <!-- midphase off: the ground's bounding box is the whole terrain, so MuJoCo's per-body
+       bounding-volume tree never prunes a robot geom against it and only costs time
+       (bench sim on the curriculum: collision 41 % -> 36 % of the step, docs/bench.md). It
+       decides which pairs are tested, never which contacts exist. -->
+  <option timestep="0.005" integrator="implicitfast" cone="pyramidal">
+    <flag midphase="disable"/>
+  </option>
   <!-- Per-env scratch (contacts, constraints, stack). MuJoCo's default arena is ~14 MB per
        mjData; standing uses ~50 KB and rough-terrain walking far less than 1 MB, so 1 MB keeps
        thousands of envs in memory. An overflow is a counted CONTACTFULL/CNSTRFULL warning. -->

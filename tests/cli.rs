@@ -561,14 +561,14 @@ fn sim_bench_alternates_terrain_colliders() {
         assert!(shares["solver"].as_f64().unwrap() > 0.0, "{c}: {shares}");
         assert_eq!(per[c]["overhead_ratio_rounds"].as_array().unwrap().len(), 2);
     }
-    // The hexapod's exact arena is 1.5 MiB; MuJoCo's collider keeps the MJCF's 4 MiB.
-    assert_eq!(per["exact"]["arena_bytes"], 1536 * 1024, "{per}");
+    // The hexapod's exact arena is 1 MiB; MuJoCo's collider keeps the MJCF's 4 MiB.
+    assert_eq!(per["exact"]["arena_bytes"], 1 << 20, "{per}");
     assert_eq!(per["mujoco"]["arena_bytes"], 4 << 20, "{per}");
     let raw = tiny(&["--raw"]);
     let per = figures(&raw, "physics_steps_per_s");
     let arena = per["mujoco"]["bytes_per_env"].as_u64().unwrap()
         - per["exact"]["bytes_per_env"].as_u64().unwrap();
-    assert_eq!(arena, (4 << 20) - 1536 * 1024, "{per}");
+    assert_eq!(arena, (4 << 20) - (1 << 20), "{per}");
 
     for bad in ["bogus", "mujoco,bogus"] {
         let out = gaitforge(&["bench", "sim", "--raw", "--collider", bad]);

@@ -339,13 +339,9 @@ fn terrain_contacts_of_the_robot_and_the_env_are_checked() {
         std::fs::write(&path, hexapod.replace(from, to)).unwrap();
         path
     };
-    let bad_collider = robot("collider", "collider = \"mujoco\"", "collider = \"prisms\"");
-    let bad_arena = robot("arena", "exact_arena = \"1.5M\"", "exact_arena = \"1.5Q\"");
-    let zero_arena = robot(
-        "zero-arena",
-        "exact_arena = \"1.5M\"",
-        "exact_arena = \"0K\"",
-    );
+    let bad_collider = robot("collider", "collider = \"exact\"", "collider = \"prisms\"");
+    let bad_arena = robot("arena", "exact_arena = \"1M\"", "exact_arena = \"1.5Q\"");
+    let zero_arena = robot("zero-arena", "exact_arena = \"1M\"", "exact_arena = \"0K\"");
     for (i, (path, inner)) in [
         (&bad_collider, "collider = \"prisms\""),
         (

@@ -336,7 +336,10 @@ fn fatal_mujoco_errors_are_counted_resets() {
     let line = r#"mjcf = "mjcf/hexapod.xml""#;
     assert!(robot.contains(line));
     let config = dir.join("robot.toml");
-    let swapped = robot.replace(line, &format!("mjcf = {:?}", mjcf.display().to_string()));
+    // MuJoCo's collider keeps the MJCF's arena (the exact one would set its own).
+    let swapped = robot
+        .replace(line, &format!("mjcf = {:?}", mjcf.display().to_string()))
+        .replace(r#"collider = "exact""#, r#"collider = "mujoco""#);
     std::fs::write(&config, swapped).unwrap();
 
     let mut e = VecEnv::new(&config, None, small(4), 2).unwrap();

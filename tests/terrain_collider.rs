@@ -129,8 +129,8 @@ fn scatter(m: &Model, d: &mut Data, rng: &mut ChaCha8Rng) {
         q[1] = y;
         q[2] = 1.0;
         q[3..].copy_from_slice(&quat);
-        let _ = m;
     }
+    // Kinematics first: the geom's orientation decides how far below its centre it reaches.
     d.forward(m).expect("forward");
     for (b, shape) in SHAPES.iter().enumerate() {
         let g = m.id(ObjKind::Geom, shape).unwrap();
@@ -139,6 +139,14 @@ fn scatter(m: &Model, d: &mut Data, rng: &mut ChaCha8Rng) {
         let (h, _) = surface(m, q[0], q[1]);
         q[2] = h + lowest + rng.random_range(-0.03..0.02);
     }
+}
+
+/// The same random poses in both models' data, kinematics and collisions computed.
+fn scatter_both(mujoco: (&Model, &mut Data), exact: (&Model, &mut Data), rng: &mut ChaCha8Rng) {
+    scatter(mujoco.0, mujoco.1, rng);
+    exact.1.qpos_mut().copy_from_slice(mujoco.1.qpos());
+    mujoco.1.forward(mujoco.0).unwrap();
+    exact.1.forward(exact.0).unwrap();
 }
 
 /// How far the geom reaches below its centre, from its size and orientation.
@@ -219,10 +227,7 @@ fn contacts_match_mujoco_on_rough_slope_stair_and_wave_ground() {
         let mut de = Data::new(&me);
         let mut tally: Vec<Tally> = (0..3).map(|_| Tally::default()).collect();
         for _ in 0..3000 {
-            scatter(&mm, &mut dm, &mut rng);
-            de.qpos_mut().copy_from_slice(dm.qpos());
-            dm.forward(&mm).unwrap();
-            de.forward(&me).unwrap();
+            scatter_both((&mm, &mut dm), (&me, &mut de), &mut rng);
             for (i, shape) in SHAPES[..3].iter().enumerate() {
                 let g = mm.id(ObjKind::Geom, shape).unwrap();
                 let theirs = contacts_of(&dm, g);
@@ -346,10 +351,7 @@ fn depths_on_a_plane_are_the_closed_form() {
     let height = |p: &[f64]| (p[2] - SIZE_Z / 8.0 - gx * (p[0] + 1.0) - gy * (p[1] + 1.0)) * n[2];
     let (mut worst_ours, mut worst_theirs, mut checked) = ([0.0f64; 3], [0.0f64; 3], [0usize; 3]);
     for _ in 0..2000 {
-        scatter(&mm, &mut dm, &mut rng);
-        de.qpos_mut().copy_from_slice(dm.qpos());
-        dm.forward(&mm).unwrap();
-        de.forward(&me).unwrap();
+        scatter_both((&mm, &mut dm), (&me, &mut de), &mut rng);
         for (i, shape) in SHAPES[..3].iter().enumerate() {
             let g = mm.id(ObjKind::Geom, shape).unwrap();
             let s = &mm.geom_size()[3 * g..3 * g + 3];
@@ -548,10 +550,7 @@ fn unhandled_pairs_fall_back_to_mujoco() {
     let (mut dm, mut de) = (Data::new(&mm), Data::new(&me));
     let mut touching = 0;
     for _ in 0..300 {
-        scatter(&mm, &mut dm, &mut rng);
-        de.qpos_mut().copy_from_slice(dm.qpos());
-        dm.forward(&mm).unwrap();
-        de.forward(&me).unwrap();
+        scatter_both((&mm, &mut dm), (&me, &mut de), &mut rng);
         let bits = |cs: Vec<Contact>| -> Vec<[u64; 4]> {
             cs.iter()
                 .map(|c| [c.dist, c.pos[0], c.pos[1], c.pos[2]].map(f64::to_bits))

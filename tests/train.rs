@@ -202,13 +202,14 @@ fn shipped_checkpoints_load_and_metrics_keep_their_header() {
         };
         // Rows now end with the run's terrain collider; the shipped runs predate the column
         // and were all trained with MuJoCo's collider, which their checkpoints read back as.
+        // Their configs say `robot`, so a fresh run takes the robot TOML's choice, `exact`.
         assert_eq!(
             header(&dir),
             format!("{},terrain_collider", header(&shipped)),
             "{policy}"
         );
         assert_eq!(meta.terrain_collider, TerrainCollider::Mujoco, "{policy}");
-        assert_eq!(fresh.terrain_collider, TerrainCollider::Mujoco, "{policy}");
+        assert_eq!(fresh.terrain_collider, TerrainCollider::Exact, "{policy}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
@@ -442,9 +443,9 @@ fn the_collider_is_recorded_and_a_resume_with_another_is_refused() {
     assert!(lines[0].ends_with(",terrain_collider"), "{metrics}");
     assert!(lines[1].ends_with(",exact"), "{metrics}");
 
-    // The hexapod's own choice is mujoco: resuming with `robot` is another collider.
+    // Resuming with MuJoCo's collider is another collider.
     let mut other = tiny(2);
-    other.env.terrain_collider = ColliderChoice::Robot;
+    other.env.terrain_collider = ColliderChoice::Mujoco;
     let err = format!(
         "{:#}",
         train(&other, &dir, &quiet(true), &stop).unwrap_err()

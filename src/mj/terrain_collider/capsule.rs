@@ -24,6 +24,18 @@ pub(crate) fn line_closest(p0: &V3, u: &V3, q0: &V3, v: &V3) -> Option<(f64, f64
 /// Splits segment a + t (b - a), 0 <= t < 1, into pieces about one grid cell long, and calls
 /// `visit(window, t0, t1)` for each piece whose window (its box widened by `reach`) holds
 /// ground that high: a long, slanted capsule or box edge only pays for the cells along it.
+/// The window under segment p-q widened by `reach`, if any ground in it rises to within
+/// `reach` of the segment's lower end (the same test as the pre-filter's).
+fn ground_near_segment(s: &Surface, p: &V3, q: &V3, reach: f64) -> Option<Window> {
+    let w = s.window(
+        p.x.min(q.x) - reach,
+        p.x.max(q.x) + reach,
+        p.y.min(q.y) - reach,
+        p.y.max(q.y) + reach,
+    )?;
+    (p.z.min(q.z) - reach <= s.max_height(&w)).then_some(w)
+}
+
 pub(crate) fn for_pieces(
     s: &Surface,
     a: &V3,
@@ -35,16 +47,7 @@ pub(crate) fn for_pieces(
     let n = ((u.xy().norm() / s.cell()).ceil() as usize).clamp(1, 64);
     for k in 0..n {
         let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
-        let (p, q) = (a + u * t0, a + u * t1);
-        let Some(w) = s.window(
-            p.x.min(q.x) - reach,
-            p.x.max(q.x) + reach,
-            p.y.min(q.y) - reach,
-            p.y.max(q.y) + reach,
-        ) else {
-            continue;
-        };
-        if p.z.min(q.z) - reach <= s.max_height(&w) {
+        if let Some(w) = ground_near_segment(s, &(a + u * t0), &(a + u * t1), reach) {
             visit(&w, t0, t1);
         }
     }
@@ -59,17 +62,6 @@ pub(crate) fn capsule_contacts(
     out: &mut ContactSet,
 ) {
     let reach = radius + margin;
-    let Some(w) = s.window(
-        a.x.min(b.x) - reach,
-        a.x.max(b.x) + reach,
-        a.y.min(b.y) - reach,
-        a.y.max(b.y) + reach,
-    ) else {
-        return;
-    };
-    if a.z.min(b.z) - reach > s.max_height(&w) {
-        return;
-    }
     ball_contacts(s, a, radius, margin, out);
     ball_contacts(s, b, radius, margin, out);
     let u = b - a;

@@ -58,41 +58,28 @@ pub(in crate::mj) fn install() {
     });
 }
 
-unsafe extern "C" fn hfield_sphere(
-    m: *const sys::mjModel,
-    d: *mut sys::mjData,
-    con: *mut sys::mjPreContact,
-    g1: c_int,
-    g2: c_int,
-    margin: f64,
-) -> c_int {
-    // SAFETY: MuJoCo calls table entries with its own valid arguments; forwarded unchanged.
-    unsafe { dispatch(Shape::Sphere, m, d, con, g1, g2, margin) }
+/// The table entry for one shape: MuJoCo's collision-function signature, forwarding to
+/// [`dispatch`].
+macro_rules! entry {
+    ($name:ident, $shape:expr) => {
+        unsafe extern "C" fn $name(
+            m: *const sys::mjModel,
+            d: *mut sys::mjData,
+            con: *mut sys::mjPreContact,
+            g1: c_int,
+            g2: c_int,
+            margin: f64,
+        ) -> c_int {
+            // SAFETY: MuJoCo calls table entries with its own valid arguments; forwarded
+            // unchanged.
+            unsafe { dispatch($shape, m, d, con, g1, g2, margin) }
+        }
+    };
 }
 
-unsafe extern "C" fn hfield_capsule(
-    m: *const sys::mjModel,
-    d: *mut sys::mjData,
-    con: *mut sys::mjPreContact,
-    g1: c_int,
-    g2: c_int,
-    margin: f64,
-) -> c_int {
-    // SAFETY: as in hfield_sphere.
-    unsafe { dispatch(Shape::Capsule, m, d, con, g1, g2, margin) }
-}
-
-unsafe extern "C" fn hfield_box(
-    m: *const sys::mjModel,
-    d: *mut sys::mjData,
-    con: *mut sys::mjPreContact,
-    g1: c_int,
-    g2: c_int,
-    margin: f64,
-) -> c_int {
-    // SAFETY: as in hfield_sphere.
-    unsafe { dispatch(Shape::Box, m, d, con, g1, g2, margin) }
-}
+entry!(hfield_sphere, Shape::Sphere);
+entry!(hfield_capsule, Shape::Capsule);
+entry!(hfield_box, Shape::Box);
 
 /// # Safety
 /// The arguments of a collision-table call: valid model and data after kinematics, `con`

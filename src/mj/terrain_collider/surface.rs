@@ -186,17 +186,13 @@ impl<'a> Surface<'a> {
     /// Whether the edge is the surface's local support in direction n: both adjacent faces
     /// fall away from n, at least one strictly (so flat edges never count).
     pub fn edge_supports(&self, kind: EdgeKind, r: usize, c: usize, a: &V3, n: &V3) -> bool {
-        let mut strict = false;
-        for o in self.edge_opposites(kind, r, c).iter().flatten() {
-            let u = o - a;
-            let h = n.dot(&u);
-            let tol = FLAT * u.norm();
-            if h > tol {
-                return false;
-            }
-            strict |= h < -tol;
-        }
-        strict
+        falls_away(
+            n,
+            self.edge_opposites(kind, r, c)
+                .iter()
+                .flatten()
+                .map(|o| o - a),
+        )
     }
 
     fn neighbours(&self, r: usize, c: usize) -> impl Iterator<Item = V3> + '_ {
@@ -225,17 +221,7 @@ impl<'a> Surface<'a> {
     /// Whether vertex (r, c) is the surface's local support in direction n: no edge out of it
     /// rises along n, at least one falls (a peak or a ridge point, never a flat one).
     pub fn vertex_supports(&self, r: usize, c: usize, v: &V3, n: &V3) -> bool {
-        let mut strict = false;
-        for nb in self.neighbours(r, c) {
-            let u = nb - v;
-            let h = n.dot(&u);
-            let tol = FLAT * u.norm();
-            if h > tol {
-                return false;
-            }
-            strict |= h < -tol;
-        }
-        strict
+        falls_away(n, self.neighbours(r, c).map(|nb| nb - v))
     }
 }
 
