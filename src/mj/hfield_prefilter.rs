@@ -24,7 +24,7 @@
 use std::ffi::c_int;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::{Data, Model, sys, terrain_collider};
+use super::{Data, Model, sys};
 
 static ENABLED: AtomicBool = AtomicBool::new(true);
 
@@ -78,10 +78,6 @@ unsafe extern "C" fn contact_filter(
         (false, true) => (g2, g1),
         _ => return 0,
     };
-    // SAFETY: g < ngeom, as above.
-    if terrain_collider::handles(m, unsafe { *m.geom_type.add(g) }) {
-        return 0;
-    }
     // SAFETY: h is a heightfield geom and g another geom of this model, both < ngeom.
     c_int::from(unsafe { below_geom(m, d, h, g) })
 }

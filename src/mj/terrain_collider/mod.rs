@@ -73,14 +73,3 @@ pub(super) fn set_for(m: *mut super::sys::mjModel, collider: TerrainCollider) ->
         }
     }
 }
-
-/// Whether the exact collider answers for heightfield pairs of this model with a geom of
-/// type `geom_type` (then its own early exits make MuJoCo-side pre-filtering redundant).
-#[inline]
-pub(super) fn handles(m: *const super::sys::mjModel, geom_type: std::ffi::c_int) -> bool {
-    use super::sys;
-    matches!(
-        geom_type as u32,
-        sys::mjtGeom_mjGEOM_SPHERE | sys::mjtGeom_mjGEOM_CAPSULE | sys::mjtGeom_mjGEOM_BOX
-    ) && registry::contains(m)
-}
