@@ -136,7 +136,12 @@ fn edge_crossings(
                 let f2: V3 = axes.column(k) * sign(sk);
                 let u = p1 - p0;
                 for_pieces(s, &p0, &p1, margin, |w, t0, t1| {
-                    vertices_near_edge(s, w, &p0, &u, (t0, t1), (&f1, &f2), margin, out);
+                    let edge = BoxEdge {
+                        p0,
+                        u,
+                        faces: [f1, f2],
+                    };
+                    vertices_near_edge(s, w, &edge, (t0, t1), margin, out);
                     for (kind, r, c) in w.edges() {
                         let Some((e0, e1)) = s.edge(kind, r, c) else {
                             continue;
@@ -180,19 +185,24 @@ fn edge_crossings(
     }
 }
 
-/// Terrain vertices within `margin` of the piece [t0, t1) of box edge p0 + t u (0 < t < 1),
-/// whose outward face normals are f1 and f2, along a direction both the vertex and the edge
-/// are their side's support in.
+/// A box edge p0 + t u (0 < t < 1) with the outward normals of the two faces meeting there.
+struct BoxEdge {
+    p0: V3,
+    u: V3,
+    faces: [V3; 2],
+}
+
+/// Terrain vertices within `margin` of the piece [t0, t1) of a box edge, along a direction
+/// both the vertex and the edge are their side's support in.
 fn vertices_near_edge(
     s: &Surface,
     w: &Window,
-    p0: &V3,
-    u: &V3,
+    edge: &BoxEdge,
     (t0, t1): (f64, f64),
-    (f1, f2): (&V3, &V3),
     margin: f64,
     out: &mut ContactSet,
 ) {
+    let (p0, u) = (&edge.p0, &edge.u);
     let uu = u.norm_squared();
     for (r, c) in w.samples() {
         let v = s.vertex(r, c);
@@ -206,7 +216,8 @@ fn vertices_near_edge(
             continue;
         }
         let n = gap / dist;
-        if n.z > 0.0 && n.dot(f1) <= 1e-9 && n.dot(f2) <= 1e-9 && s.vertex_supports(r, c, &v, &n) {
+        let edge_supports = edge.faces.iter().all(|f| n.dot(f) <= 1e-9);
+        if n.z > 0.0 && edge_supports && s.vertex_supports(r, c, &v, &n) {
             out.push(SurfaceContact::at(v, n, dist));
         }
     }
