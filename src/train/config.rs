@@ -6,6 +6,7 @@ use crate::config::{InvalidValue, Validate, check};
 use crate::env::{EnvConfig, ObsLayout, ObsShape};
 use crate::rl::{ActorCriticConfig, PpoConfig};
 use crate::robot::{RobotConfig, robot_config_path};
+use crate::shipped_files::shipped_path;
 use crate::terrain::{HeightScan, ScanConfig, TerrainConfig};
 
 /// The most worker threads a config may ask for.
@@ -58,9 +59,12 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
-    /// The terrain preset, when one is set.
+    /// The terrain preset, when one is set: looked up as other shipped files are (as given,
+    /// under `$GAITFORGE_HOME`, in the source tree), so `terrains/curriculum.toml` works from
+    /// any folder. A preset found nowhere comes back as given, for the error to name it.
     pub fn terrain_path(&self) -> Option<PathBuf> {
-        (!self.terrain.is_empty()).then(|| PathBuf::from(&self.terrain))
+        (!self.terrain.is_empty())
+            .then(|| shipped_path(&self.terrain).unwrap_or_else(|_| PathBuf::from(&self.terrain)))
     }
 }
 
