@@ -15,7 +15,7 @@ use super::{EnvConfig, ObsBlock, ObsLayout, ObsShape};
 use crate::mj::Data;
 use crate::robot::Robot;
 use crate::terrain::{
-    Curriculum, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats, ScanConfig,
+    Curriculum, CurriculumState, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats, ScanConfig,
     TerrainConfig, terrain_model,
 };
 
@@ -321,6 +321,29 @@ impl VecEnv {
         self.curriculum
             .as_ref()
             .map_or_else(Vec::new, Curriculum::mean_level_per_type)
+    }
+    /// Mean curriculum level over all envs (`None` on flat ground).
+    pub fn mean_level(&self) -> Option<f64> {
+        self.curriculum.as_ref().map(Curriculum::mean_level)
+    }
+    /// Every env's curriculum level and constant-yaw flag (`None` on flat ground).
+    pub fn curriculum_state(&self) -> Option<CurriculumState> {
+        self.curriculum.as_ref().map(Curriculum::state)
+    }
+    /// Moves every env to the curriculum place `state` records and starts new episodes there
+    /// (a resumed run continues at the levels it reached). Refuses a state that does not fit
+    /// this env's count or terrain.
+    pub fn restore_curriculum(&mut self, state: &CurriculumState) -> Result<(), String> {
+        let Some(curriculum) = &mut self.curriculum else {
+            return Err("this run has no terrain curriculum".into());
+        };
+        curriculum.restore(state)?;
+        for (i, slot) in self.slots.iter_mut().enumerate() {
+            self.origins[i] = curriculum.origin(i);
+            slot.constant_yaw = curriculum.constant_yaw(i);
+        }
+        self.reset_all();
+        Ok(())
     }
     /// Bytes of simulation state per env: its mjData and slot, plus its share of the model
     /// pool (each pool model holds its own copy of the terrain heightfield).

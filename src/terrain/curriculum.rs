@@ -147,6 +147,16 @@ pub struct TypeLevel {
     pub envs: usize,
 }
 
+/// Where every env stands in the curriculum, as a checkpoint records it (metadata key
+/// `extra.curriculum`): one level and one constant-yaw flag per env. The envs' random streams
+/// are not part of it; a resumed run draws its wrap-around levels afresh.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurriculumState {
+    pub levels: Vec<u16>,
+    pub constant_yaw: Vec<bool>,
+}
+
 /// Per-env terrain cells and the promotion rule.
 #[derive(Debug, Clone)]
 pub struct Curriculum {
@@ -256,6 +266,37 @@ impl Curriculum {
         } else {
             Move::Stay
         }
+    }
+
+    /// The envs' levels and constant-yaw flags, for a checkpoint.
+    pub fn state(&self) -> CurriculumState {
+        CurriculumState {
+            levels: self.cells.iter().map(|c| c.level as u16).collect(),
+            constant_yaw: self.constant_yaw.clone(),
+        }
+    }
+
+    /// Puts every env back where `state` says; refuses a state of another env count or with a
+    /// level this grid does not have.
+    pub fn restore(&mut self, state: &CurriculumState) -> Result<(), String> {
+        let n = self.cells.len();
+        if state.levels.len() != n || state.constant_yaw.len() != n {
+            return Err(format!(
+                "it holds {} envs' levels, this run has {n} envs",
+                state.levels.len()
+            ));
+        }
+        if let Some(&bad) = state.levels.iter().find(|&&l| l as usize >= self.levels) {
+            return Err(format!(
+                "level {bad} is beyond this terrain's {} levels",
+                self.levels
+            ));
+        }
+        for (cell, &level) in self.cells.iter_mut().zip(&state.levels) {
+            cell.level = level as usize;
+        }
+        self.constant_yaw.clone_from(&state.constant_yaw);
+        Ok(())
     }
 
     /// Mean level over all envs.

@@ -23,7 +23,7 @@ pub use config::{
     TerrainConfig, WaveParams,
 };
 pub use curriculum::{
-    Cell, Curriculum, CurriculumConfig, Move, PromotionRule, ResetStats, TypeLevel,
+    Cell, Curriculum, CurriculumConfig, CurriculumState, Move, PromotionRule, ResetStats, TypeLevel,
 };
 pub use error::TerrainError;
 pub use grid::{HeightGrid, Tile, tile_seed};

@@ -1,6 +1,6 @@
 //! Bookkeeping after each update: the metrics row, progress, and checkpoints on schedule.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use serde::Serialize;
@@ -8,15 +8,18 @@ use serde::Serialize;
 use super::TrainConfig;
 use super::checkpoint::{TrainingCheckpoint, save_training_checkpoint};
 use super::iteration_row::{IterationRow, RewardTerms};
+use super::level_columns::LevelColumns;
 use super::metrics::MetricsCsv;
 use super::progress::Progress;
 use super::rollout::RolloutSummary;
 use super::run_state::RunState;
+use super::stage::Stage;
 use super::update::UpdateSummary;
 use crate::env::VecEnv;
 use crate::rl::{ActorCritic, Ppo};
 
-/// Writes the run's checkpoint: the metadata except the iteration is fixed for a run.
+/// Writes the run's checkpoint: the metadata except the iteration and the curriculum is fixed
+/// for a run.
 pub struct CheckpointWriter {
     pub path: PathBuf,
     template: TrainingCheckpoint,
@@ -33,13 +36,25 @@ impl CheckpointWriter {
                 critic_layout: env.critic_layout.clone(),
                 config: cfg.clone(),
                 terrain_collider: env.terrain_collider(),
+                curriculum: None,
             },
         }
     }
 
-    pub fn save(&self, ac: &ActorCritic, ppo: &Ppo, iteration: usize) -> anyhow::Result<()> {
+    /// Writes the stage's state, then the checkpoint (each atomically), for `iteration`.
+    pub fn save(
+        &self,
+        env: &VecEnv,
+        ac: &ActorCritic,
+        ppo: &Ppo,
+        stage: &impl Stage,
+        iteration: usize,
+    ) -> anyhow::Result<()> {
+        let dir = self.path.parent().unwrap_or(Path::new("."));
+        stage.save(dir, iteration)?;
         let state = TrainingCheckpoint {
             iteration,
+            curriculum: env.curriculum_state(),
             ..self.template.clone()
         };
         save_training_checkpoint(&self.path, ac, ppo, &state)
@@ -47,11 +62,13 @@ impl CheckpointWriter {
     }
 }
 
-/// A metrics row: the base columns, then the stage's.
+/// A metrics row: the base columns, the curriculum's, then the stage's.
 #[derive(Serialize)]
 struct StageRow<'a, C> {
     #[serde(flatten)]
     base: &'a IterationRow,
+    #[serde(flatten)]
+    levels: &'a LevelColumns,
     #[serde(flatten)]
     stage: &'a C,
 }
@@ -84,12 +101,14 @@ impl Bookkeeping {
         }
     }
 
-    /// The row of the iteration `state.iteration` just completed.
+    /// The row of the iteration `state.iteration` just completed; `stage_seconds` is the
+    /// stage's update after PPO's (counted in `steps_per_s`).
     pub fn row(
         &self,
         state: &RunState,
         rollout: &RolloutSummary,
         update: &UpdateSummary,
+        stage_seconds: f64,
     ) -> IterationRow {
         let collected = self.steps_per_iteration as u64;
         let finished = &rollout.finished;
@@ -97,7 +116,7 @@ impl Bookkeeping {
         IterationRow {
             iteration: state.iteration,
             policy_steps: (state.iteration * self.steps_per_iteration) as u64,
-            steps_per_s: collected as f64 / (rollout.seconds + update.seconds),
+            steps_per_s: collected as f64 / (rollout.seconds + update.seconds + stage_seconds),
             collect_s: rollout.seconds,
             learn_s: update.seconds,
             mean_step_reward: rollout.step_reward_sum / collected as f64,
@@ -120,32 +139,42 @@ impl Bookkeeping {
         }
     }
 
-    /// Logs `row` followed by the stage's `columns`, reports progress, and writes a
-    /// checkpoint when one is due.
-    pub fn record(
+    /// Logs `row` followed by the curriculum's and the stage's columns, reports progress (and
+    /// the stage's warning), and writes a checkpoint when one is due.
+    pub fn record<S: Stage>(
         &mut self,
         state: &mut RunState,
         row: &IterationRow,
-        columns: &impl Serialize,
-        ac: &ActorCritic,
-        ppo: &Ppo,
+        columns: &S::Columns,
+        learner: (&VecEnv, &ActorCritic, &Ppo, &mut S),
     ) -> anyhow::Result<()> {
+        let (env, ac, ppo, stage) = learner;
         state.policy_steps += self.steps_per_iteration as u64;
         state.last_mean_reward = row.mean_episode_reward;
         state.last_mean_episode_length = row.mean_episode_length;
+        let levels = LevelColumns::of(env);
+        state.last_mean_level = levels.mean();
         let full = StageRow {
             base: row,
+            levels: &levels,
             stage: columns,
         };
         self.metrics.row(&full).context("writing metrics.csv")?;
-        let message = format!(
+        let mut message = format!(
             "{:.0} steps/s | reward {:.3} | episode {:.0} steps | std {:.2}",
             row.steps_per_s, row.mean_episode_reward, row.mean_episode_length, row.action_std
         );
+        if let Some(level) = levels.mean() {
+            message.push_str(&format!(" | level {level:.2}"));
+        }
         self.progress.report(state.iteration, message);
+        if let Some(warning) = stage.warning() {
+            self.progress.println(&warning);
+        }
         let every = self.checkpoint_every;
         if every > 0 && state.iteration.is_multiple_of(every) {
-            self.checkpoints.save(ac, ppo, state.iteration)?;
+            self.checkpoints
+                .save(env, ac, ppo, &*stage, state.iteration)?;
         }
         Ok(())
     }

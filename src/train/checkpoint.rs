@@ -12,6 +12,7 @@ use crate::env::ObsLayout;
 use crate::mj::TerrainCollider;
 use crate::nn::ParamStore;
 use crate::rl::{ActorCritic, LrSchedule, Ppo};
+use crate::terrain::CurriculumState;
 
 /// Kind tag of training checkpoints.
 pub const ACTOR_CRITIC_KIND: &str = "actor_critic";
@@ -62,6 +63,9 @@ pub struct TrainingCheckpoint {
     /// and the robot (metadata key `extra.terrain_collider`; checkpoints written before it
     /// was recorded read as `mujoco`, the only collider there was).
     pub terrain_collider: TerrainCollider,
+    /// Every env's curriculum level and constant-yaw flag (metadata key `extra.curriculum`;
+    /// absent on flat ground and in checkpoints written before it was recorded).
+    pub curriculum: Option<CurriculumState>,
 }
 
 /// Metadata key `extra` of a training checkpoint; `L` is the critic's layout, read as JSON
@@ -75,6 +79,8 @@ struct Extra<L> {
     learning_rate: f32,
     #[serde(default)]
     terrain_collider: TerrainCollider,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    curriculum: Option<CurriculumState>,
 }
 
 fn moment_store(like: &ParamStore, values: &[f32]) -> ParamStore {
@@ -128,6 +134,7 @@ pub fn save_training_checkpoint(
         adam_steps: ppo.optimizer().steps(),
         learning_rate: ppo.learning_rate,
         terrain_collider: state.terrain_collider,
+        curriculum: state.curriculum.clone(),
     };
     meta.extra = to_json(path, "extra", &extra)?;
     checkpoint::save(path, &stores, &meta)
@@ -208,6 +215,7 @@ fn describe(
         critic_layout: from_json(path, "extra.critic_layout", &extra.critic_layout)?,
         config: from_json(path, "config", &meta.config)?,
         terrain_collider: extra.terrain_collider,
+        curriculum: extra.curriculum,
     };
     let optimizer = OptimizerState {
         adam_steps: extra.adam_steps,

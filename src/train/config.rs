@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{InvalidValue, Validate, check};
 use crate::env::{EnvConfig, ObsLayout, ObsShape};
+use crate::rl::amp::AmpConfig;
 use crate::rl::{ActorCriticConfig, PpoConfig};
 use crate::robot::{RobotConfig, robot_config_path};
 use crate::shipped_files::shipped_path;
@@ -36,9 +37,19 @@ pub struct TrainConfig {
     /// `init_at_random_ep_len`), so resets spread over the iterations instead of every env
     /// timing out in the same step; each iteration then reports finished episodes.
     pub random_initial_episode_progress: bool,
+    /// Stage 2: the experience dataset (an MCAP file from `gaitforge record`) the
+    /// discriminator imitates; looked up like the terrain preset. Empty = no discriminator and
+    /// no style reward (stage 1, or the basic-reward ablation).
+    pub experience: String,
+    /// Warm start: a stage-1 policy folder or checkpoint whose actor is copied into this run's
+    /// actor where it maps (docs/learning.md, "Warm start"); empty = a fresh initialization.
+    /// Ignored on `--resume`.
+    pub init_from: String,
     pub env: EnvConfig,
     pub ppo: PpoConfig,
     pub policy: ActorCriticConfig,
+    /// The discriminator and its update schedule (read when `experience` is set).
+    pub amp: AmpConfig,
 }
 
 impl Default for TrainConfig {
@@ -51,9 +62,12 @@ impl Default for TrainConfig {
             seed: 1,
             checkpoint_every: 50,
             random_initial_episode_progress: true,
+            experience: String::new(),
+            init_from: String::new(),
             env: EnvConfig::default(),
             ppo: PpoConfig::default(),
             policy: ActorCriticConfig::default(),
+            amp: AmpConfig::default(),
         }
     }
 }
@@ -63,9 +77,24 @@ impl TrainConfig {
     /// under `$GAITFORGE_HOME`, in the source tree), so `terrains/curriculum.toml` works from
     /// any folder. A preset found nowhere comes back as given, for the error to name it.
     pub fn terrain_path(&self) -> Option<PathBuf> {
-        (!self.terrain.is_empty())
-            .then(|| shipped_path(&self.terrain).unwrap_or_else(|_| PathBuf::from(&self.terrain)))
+        shipped_or_given(&self.terrain)
     }
+
+    /// The experience dataset, when one is set (looked up like the terrain preset).
+    pub fn experience_path(&self) -> Option<PathBuf> {
+        shipped_or_given(&self.experience)
+    }
+
+    /// The warm-start policy, when one is set (looked up like the terrain preset).
+    pub fn init_from_path(&self) -> Option<PathBuf> {
+        shipped_or_given(&self.init_from)
+    }
+}
+
+/// `path` looked up as shipped files are; as given when found nowhere (for the error to name
+/// it); `None` when empty.
+fn shipped_or_given(path: &str) -> Option<PathBuf> {
+    (!path.is_empty()).then(|| shipped_path(path).unwrap_or_else(|_| PathBuf::from(path)))
 }
 
 impl Validate for TrainConfig {
@@ -85,6 +114,20 @@ impl Validate for TrainConfig {
         self.env.validate_within("env")?;
         self.ppo.validate_within("ppo")?;
         self.policy.validate_within("policy")?;
+        self.amp.validate_within("amp")?;
+        for (key, path) in [
+            ("experience", self.experience_path()),
+            ("init_from", self.init_from_path()),
+        ] {
+            if let Some(path) = path
+                && !path.exists()
+            {
+                return Err(InvalidValue::new(
+                    key,
+                    format!("{} does not exist", path.display()),
+                ));
+            }
+        }
         self.ppo
             .validate_rollout(self.env.num_envs)
             .map_err(|e| e.within("ppo"))?;

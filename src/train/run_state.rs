@@ -12,6 +12,8 @@ pub struct RunState {
     /// Mean episode reward and length over the last iteration's finished episodes.
     pub last_mean_reward: f64,
     pub last_mean_episode_length: f64,
+    /// Mean curriculum level after the last iteration (`None` on flat ground).
+    pub last_mean_level: Option<f64>,
     /// Stopped early by the stop flag.
     pub interrupted: bool,
     pub started: Instant,
@@ -24,6 +26,7 @@ impl RunState {
             policy_steps: 0,
             last_mean_reward: f64::NAN,
             last_mean_episode_length: f64::NAN,
+            last_mean_level: None,
             interrupted: false,
             started: Instant::now(),
         }

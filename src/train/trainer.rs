@@ -12,16 +12,19 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::TrainConfig;
+use super::amp_stage::AmpStage;
 use super::bookkeeping::{Bookkeeping, CheckpointWriter};
 use super::checkpoint::{load_training_checkpoint, read_training_metadata};
 use super::iteration_row::IterationRow;
 use super::layout_check::{check_collider, check_layouts};
+use super::level_columns::LevelColumns;
 use super::metrics::{Continued, MetricsCsv};
 use super::progress::Progress;
 use super::rollout::Rollout;
 use super::run_state::RunState;
 use super::stage::{PlainPpo, Stage};
 use super::update::Learner;
+use super::warm_start::warm_start;
 use crate::atomic_write::remove_stale_temp_files;
 use crate::config::Validate;
 use crate::env::VecEnv;
@@ -76,7 +79,15 @@ pub fn train(
         .num_threads(threads)
         .build()
         .context("starting the worker threads")?;
-    pool.install(|| run(cfg, out_dir, opts, stop, &mut PlainPpo))
+    pool.install(|| {
+        let env = build_env(cfg)?;
+        if cfg.experience.is_empty() {
+            run(cfg, out_dir, opts, stop, env, &mut PlainPpo)
+        } else {
+            let mut stage = AmpStage::new(cfg, &env)?;
+            run(cfg, out_dir, opts, stop, env, &mut stage)
+        }
+    })
 }
 
 /// The random stream of iteration `iteration` (0-based): a resumed run samples exactly as an
@@ -91,9 +102,9 @@ fn run(
     out_dir: &Path,
     opts: &RunOptions,
     stop: &AtomicBool,
+    mut env: VecEnv,
     stage: &mut impl Stage,
 ) -> anyhow::Result<TrainOutcome> {
-    let mut env = build_env(cfg)?;
     let mut ac = ActorCritic::new(
         &cfg.policy,
         env.actor_layout.size,
@@ -103,13 +114,21 @@ fn run(
     let mut ppo = Ppo::new(cfg.ppo.clone(), &ac);
     let checkpoints = CheckpointWriter::new(out_dir.join(CHECKPOINT_FILE), &env, cfg);
     let start_iteration = if opts.resume {
-        resume_from_checkpoint(out_dir, &checkpoints.path, &env, &mut ac, &mut ppo)?
+        let iteration =
+            resume_from_checkpoint(cfg, out_dir, &checkpoints.path, &mut env, &mut ac, &mut ppo)?;
+        stage.resume(out_dir, iteration, &env)?;
+        iteration
     } else {
+        if let Some(source) = cfg.init_from_path() {
+            let copied = warm_start(&source, &env, &mut ac)?;
+            eprintln!("{copied}");
+        }
         0
     };
     write_config(cfg, out_dir)?;
     let mut columns = IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
-    columns.extend(stage.column_names(&env));
+    columns.extend(LevelColumns::of(&env).names);
+    columns.extend(stage.column_names());
     let metrics = open_metrics(
         out_dir,
         columns,
@@ -140,13 +159,17 @@ fn run(
         let learned = learner
             .update(&env, &mut ac, &mut ppo, &mut rollout.storage, &mut rng)
             .context("computing returns")?;
-        let stage_columns = stage.after_update(&env, &ac, &mut rng)?;
+        let stage_started = std::time::Instant::now();
+        let stage_columns = stage.after_update(&env, &ac, &ppo, &mut rng)?;
+        let stage_seconds = stage_started.elapsed().as_secs_f64();
         state.iteration += 1;
-        let row = books.row(&state, &collected, &learned);
-        books.record(&mut state, &row, &stage_columns, &ac, &ppo)?;
+        let row = books.row(&state, &collected, &learned, stage_seconds);
+        books.record(&mut state, &row, &stage_columns, (&env, &ac, &ppo, stage))?;
     }
     books.progress.finish();
-    books.checkpoints.save(&ac, &ppo, state.iteration)?;
+    books
+        .checkpoints
+        .save(&env, &ac, &ppo, &*stage, state.iteration)?;
     Ok(TrainOutcome {
         iterations: state.iteration,
         policy_steps: state.policy_steps,
@@ -175,11 +198,13 @@ fn build_env(cfg: &TrainConfig) -> anyhow::Result<VecEnv> {
 }
 
 /// Clears what a killed run left in `out_dir`, checks that the checkpoint fits this env and
-/// loads it into `ac` and `ppo`; returns its iteration.
+/// loads it into `ac` and `ppo`, puts the envs back at their curriculum levels; returns its
+/// iteration.
 fn resume_from_checkpoint(
+    cfg: &TrainConfig,
     out_dir: &Path,
     checkpoint: &Path,
-    env: &VecEnv,
+    env: &mut VecEnv,
     ac: &mut ActorCritic,
     ppo: &mut Ppo,
 ) -> anyhow::Result<usize> {
@@ -192,6 +217,24 @@ fn resume_from_checkpoint(
     check_layouts(checkpoint, &saved, &env.actor_layout, &env.critic_layout)?;
     check_collider(checkpoint, &saved, env.terrain_collider())?;
     let state = load_training_checkpoint(checkpoint, ac, ppo)?;
+    match (&state.curriculum, env.curriculum_state()) {
+        (Some(levels), Some(_)) => {
+            env.restore_curriculum(levels).map_err(|reason| {
+                anyhow::anyhow!(
+                    "checkpoint {}: metadata key `extra.curriculum`: {reason}",
+                    checkpoint.display()
+                )
+            })?;
+            if cfg.random_initial_episode_progress {
+                env.randomize_episode_progress();
+            }
+        }
+        (None, Some(_)) => eprintln!(
+            "{}: records no curriculum levels; the envs start again from the preset's initial levels",
+            checkpoint.display()
+        ),
+        _ => {}
+    }
     eprintln!(
         "resuming {} at iteration {}",
         checkpoint.display(),

@@ -11,7 +11,7 @@ use crate::rl::config::{MAX_GRAD_SHARDS, MAX_TILE, MAX_WIDTH};
 #[serde(deny_unknown_fields, default)]
 pub struct AmpConfig {
     /// AMP state size (hexapod: q 18, qdot 18, base linear velocity 3, base angular velocity 3).
-    /// At least 1.
+    /// At least 1. Training sets it from the robot (the env's AMP layout).
     pub state_dim: usize,
     /// Hidden widths of the discriminator D(s_t, s_t+1) (the paper's [1024, 512]); at least one
     /// layer, widths 1 to 16384.
@@ -43,6 +43,16 @@ pub struct AmpConfig {
     pub tile: usize,
     /// Seed of the discriminator initialization.
     pub seed: u64,
+    /// Policy transitions (from the replay buffer) and as many expert transitions per
+    /// discriminator minibatch; at least 1.
+    pub batch_size: usize,
+    /// Discriminator minibatch steps after each PPO update; at least 1. AMP_for_hardware takes
+    /// one per PPO minibatch (epochs x minibatches); docs/learning.md, "AMP schedule", has what
+    /// fewer cost in time and style.
+    pub updates_per_iteration: usize,
+    /// Adam learning rate of the discriminator; 0 shares PPO's current (adaptive) rate, as
+    /// AMP_for_hardware does. Not negative.
+    pub learning_rate: f32,
 }
 
 impl Default for AmpConfig {
@@ -62,6 +72,9 @@ impl Default for AmpConfig {
             grad_shards: 16,
             tile: 128,
             seed: 0,
+            batch_size: 4096,
+            updates_per_iteration: 8,
+            learning_rate: 1e-4,
         }
     }
 }
@@ -83,7 +96,10 @@ impl Validate for AmpConfig {
         check::positive("normalizer_eps", self.normalizer_eps)?;
         self.adam.validate_within("adam")?;
         check::count("grad_shards", self.grad_shards, 1..=MAX_GRAD_SHARDS)?;
-        check::count("tile", self.tile, 1..=MAX_TILE)
+        check::count("tile", self.tile, 1..=MAX_TILE)?;
+        check::at_least_one("batch_size", self.batch_size)?;
+        check::at_least_one("updates_per_iteration", self.updates_per_iteration)?;
+        check::non_negative("learning_rate", self.learning_rate)
     }
 }
 

@@ -65,6 +65,47 @@ impl ReplayBuffer {
         }
     }
 
+    /// Capacity in transitions.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// The ring slot the next insert writes.
+    pub fn next_slot(&self) -> usize {
+        self.next
+    }
+
+    /// The stored transitions, `[len, state_dim]` each for s_t and s_t+1 (ring order).
+    pub fn stored(&self) -> (&[f32], &[f32]) {
+        let n = self.len * self.state_dim;
+        (&self.states[..n], &self.next_states[..n])
+    }
+
+    /// Puts back what [`ReplayBuffer::stored`] and [`ReplayBuffer::next_slot`] gave (a
+    /// checkpoint's buffer); refuses contents that do not fit this buffer.
+    pub fn restore(&mut self, states: &[f32], next_states: &[f32], next: usize) -> Result<(), String> {
+        let d = self.state_dim;
+        let len = states.len() / d;
+        if states.len() != next_states.len() || !states.len().is_multiple_of(d) {
+            return Err(format!(
+                "{} / {} values are not two [n x {d}] arrays",
+                states.len(),
+                next_states.len()
+            ));
+        }
+        if len > self.capacity || next >= self.capacity || (len < self.capacity && next != len) {
+            return Err(format!(
+                "{len} transitions with the next slot at {next} do not fit a buffer of {}",
+                self.capacity
+            ));
+        }
+        self.states[..len * d].copy_from_slice(states);
+        self.next_states[..len * d].copy_from_slice(next_states);
+        self.len = len;
+        self.next = next;
+        Ok(())
+    }
+
     /// Fills `idx` with uniform random transition indices.
     pub fn sample_indices(&self, rng: &mut ChaCha8Rng, idx: &mut [u32]) {
         assert!(self.len > 0, "replay buffer: sampling an empty buffer");
@@ -95,6 +136,11 @@ mod tests {
         r.insert(&[3.0, 4.0], &[30.0, 40.0]);
         assert_eq!(r.len(), 3);
         assert_eq!(r.get(0), (&[4.0f32][..], &[40.0f32][..]));
+        let (s, s1) = r.stored();
+        let mut back = ReplayBuffer::new(1, 3);
+        back.restore(s, s1, r.next_slot()).unwrap();
+        assert_eq!((back.stored(), back.next_slot()), (r.stored(), 1));
+        assert!(back.restore(&[1.0; 4], &[1.0; 4], 0).is_err());
         let mut idx = [0u32; 100];
         r.sample_indices(&mut ChaCha8Rng::seed_from_u64(0), &mut idx);
         assert!(idx.iter().all(|&i| i < 3));

@@ -129,6 +129,11 @@ impl Amp {
         &self.adam
     }
 
+    /// The Adam state, to restore from a checkpoint.
+    pub fn optimizer_mut(&mut self) -> &mut Adam {
+        &mut self.adam
+    }
+
     /// The gradient of the last minibatch.
     pub fn last_gradient(&self) -> &[f32] {
         &self.grads
