@@ -99,7 +99,9 @@ fn eval_gait_writes_figures_and_json() {
     ]) else {
         unreachable!()
     };
-    let eval::EvalCommand::Gait(args) = cmd;
+    let eval::EvalCommand::Gait(args) = cmd else {
+        unreachable!()
+    };
     let source = args.source.load().unwrap();
     let o = gait::execute(&args, source).unwrap();
     for png in [&o.gait_png, &o.velocity_png] {

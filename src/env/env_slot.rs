@@ -425,4 +425,51 @@ impl EnvSlot {
         span.block.write(&input, &mut w);
         debug_assert_eq!(w.written(), span.slots.len(), "block {}", span.block.name());
     }
+
+    /// [`EnvSlot::reset`] at `origin`, then the base turned to yaw `yaw` (rad) about world z
+    /// and lifted again so the lowest foot of the turned pose starts 1 cm above the ground
+    /// under it (on uneven ground the turned feet stand elsewhere).
+    pub fn reset_facing(&mut self, cx: &StepContext, origin: [f64; 3], yaw: f64) {
+        self.reset(cx, origin);
+        let robot = cx.robot;
+        let model = &cx.pool[self.variant].model;
+        let (r, v) = (robot.root_qpos_adr, robot.root_dof_adr);
+        let (s, c) = (0.5 * yaw).sin_cos();
+        {
+            let qpos = self.data.qpos_mut();
+            // q_yaw * q: the turn is about world z, applied after the reset's orientation.
+            let [w, x, y, z] = [qpos[r + 3], qpos[r + 4], qpos[r + 5], qpos[r + 6]];
+            qpos[r + 3] = c * w - s * z;
+            qpos[r + 4] = c * x - s * y;
+            qpos[r + 5] = c * y + s * x;
+            qpos[r + 6] = c * z + s * w;
+        }
+        {
+            // The free joint's linear velocity is in the world frame: turn it along.
+            let qvel = self.data.qvel_mut();
+            let (sy, cy) = yaw.sin_cos();
+            let (vx, vy) = (qvel[v], qvel[v + 1]);
+            qvel[v] = cy * vx - sy * vy;
+            qvel[v + 1] = sy * vx + cy * vy;
+        }
+        let _ = self.data.forward(model);
+        let lowest = robot
+            .feet
+            .iter()
+            .zip(&robot.foot_radii)
+            .map(|(&g, radius)| {
+                let p = self.data.geom_xpos()[g];
+                p[2] - radius - cx.ground.height(p[0], p[1])
+            })
+            .fold(f64::INFINITY, f64::min);
+        self.data.qpos_mut()[r + 2] += 0.01 - lowest;
+        let _ = self.data.forward(model);
+        self.data.clear_warnings();
+        self.state.capture(robot, &self.data, cx.policy_dt);
+        self.state.forget_history(robot, &self.data);
+        if self.steers_heading(cx) {
+            self.command.track_heading(self.state.yaw);
+        }
+        self.update_gait_targets(cx);
+    }
 }

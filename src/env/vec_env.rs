@@ -555,6 +555,71 @@ impl VecEnv {
                 })
         });
     }
+
+    // Placement: evaluations start episodes at a pose of their choosing (a stair flight's
+    // foot, a tile centre) instead of the curriculum's spawn origin.
+
+    /// Starts a new episode of env `i` with its base above `origin` (world x, y and the ground
+    /// height z there), lifted like every reset (spawn height, then the lowest foot 1 cm above
+    /// the ground under it), with base yaw `yaw` (rad, about world z), and recomputes env `i`'s
+    /// actor, critic and AMP rows (the terminal rows mirror them). Everything else starts as
+    /// in any reset: model draw, joint pose, command (override it with
+    /// [`VecEnv::set_command`]), gait-clock phase. `origin` becomes the episode's spawn
+    /// origin for the curriculum's score; the env's next automatic reset spawns wherever the
+    /// curriculum (if any) sends it.
+    pub fn reset_at(&mut self, i: usize, origin: [f64; 3], yaw: f64) {
+        self.origins[i] = origin;
+        self.tracking_sums[i] = 0.0;
+        let cx = self.shared.context();
+        // The reset first places the base at the origin's z and then lifts it onto its
+        // lowest foot, so the final height does not depend on that z; starting above the
+        // ground under every nominal foot (unturned and turned) keeps the first placement out
+        // of raised ground, where MuJoCo would collect a deep pile of contacts.
+        let [x, y, _] = origin;
+        let highest = self
+            .shared
+            .nominal_foot_xy
+            .iter()
+            .flat_map(|&[fx, fy]| {
+                [0.0, yaw].map(|a: f64| {
+                    let (s, c) = a.sin_cos();
+                    cx.ground.height(x + c * fx - s * fy, y + s * fx + c * fy)
+                })
+            })
+            .fold(origin[2], f64::max);
+        let slot = &mut self.slots[i];
+        slot.reset_facing(&cx, [x, y, highest], yaw);
+        let layouts = [&self.actor_layout, &self.critic_layout, &self.amp_layout];
+        let b = &mut self.buffers;
+        for (k, (layout, rows)) in layouts
+            .into_iter()
+            .zip([&mut b.actor_obs, &mut b.critic_obs, &mut b.amp_obs])
+            .enumerate()
+        {
+            let row = &mut rows[i * layout.size..(i + 1) * layout.size];
+            // Sensor noise only on the actor rows, as every observation pass does.
+            slot.write_blocks(&cx, layout, row, k == 0);
+        }
+        let (amp, critic) = (self.amp_layout.size, self.critic_layout.size);
+        let (row, crow) = (i * amp..(i + 1) * amp, i * critic..(i + 1) * critic);
+        b.terminal_amp_obs[row.clone()].copy_from_slice(&b.amp_obs[row]);
+        b.terminal_critic_obs[crow.clone()].copy_from_slice(&b.critic_obs[crow]);
+        b.dones[i] = false;
+        b.timeouts[i] = false;
+    }
+
+    /// The generated height grid the envs walk on; `None` on the robot's flat floor.
+    pub fn height_grid(&self) -> Option<&HeightGrid> {
+        match &self.shared.ground {
+            Ground::Flat => None,
+            Ground::Grid(grid) => Some(grid),
+        }
+    }
+
+    /// World z of the ground at (x, y), m: the grid's surface, or 0 on the flat floor.
+    pub fn ground_height(&self, x: f64, y: f64) -> f64 {
+        self.shared.context().ground.height(x, y)
+    }
 }
 
 /// Foot xy relative to the base at the nominal pose, base frame.

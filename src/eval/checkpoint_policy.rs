@@ -95,4 +95,9 @@ impl Policy for CheckpointPolicy {
     fn observation_layout(&self) -> Option<&ObsLayout> {
         Some(&self.layout)
     }
+
+    /// The actor is a feed-forward network: its mean action depends on the observation only.
+    fn is_memoryless(&self) -> bool {
+        true
+    }
 }

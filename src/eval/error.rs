@@ -9,6 +9,12 @@ pub enum EvalError {
          (another robot, another observation config, or a terrain whose [scan] grid differs)"
     )]
     Layout { reason: String },
+    /// A policy with memory cannot act for several envs in turn.
+    #[error(
+        "the policy keeps a memory between steps, so it cannot drive {envs} envs at once; \
+         run it with one env"
+    )]
+    SharedMemory { envs: usize },
     #[error(transparent)]
     Dataset(#[from] DatasetError),
 }

@@ -1,6 +1,7 @@
 //! Evaluation in simulation: the [`Policy`] interface, drivers that run one on env 0 of a
 //! [`crate::env::VecEnv`] (record the experience dataset, play a rollout, evaluate the gait),
-//! the gait metrics, and the figures.
+//! trials run on many envs at once (the stair and terrain tests), the gait metrics, and the
+//! figures.
 
 mod checkpoint_policy;
 mod drive;
@@ -8,12 +9,16 @@ mod error;
 mod figures;
 pub mod gait;
 mod gait_eval;
+mod heatmap;
 mod march_policy;
 mod measure;
 mod play;
 mod policy;
 mod record;
+mod stairs;
 mod student_policy;
+mod terrain_eval;
+mod trials;
 
 pub use checkpoint_policy::{CheckpointPolicy, CheckpointPolicyError, checkpoint_file};
 pub use drive::{Driver, StepOutcome, evaluation_config};
@@ -21,9 +26,18 @@ pub use error::EvalError;
 pub use figures::{gait_diagram_png, velocity_tracking_png};
 pub use gait::{GaitMetrics, gait_metrics};
 pub use gait_eval::{EvalCommand, GaitEvalConfig, GaitReport, GaitTrace, SegmentReport, eval_gait};
+pub use heatmap::{success_colour, success_heatmap_png};
 pub use march_policy::MarchPolicy;
 pub use measure::{default_contact_threshold, foot_contacts, measured_velocity};
 pub use play::{PlayConfig, PlaySummary, play, rollout_frame};
 pub use policy::{FnPolicy, Policy, RecurrentState, ZeroPolicy};
 pub use record::{EXPERIENCE_SEQUENCE, RecordConfig, record_experience};
+pub use stairs::{
+    Direction, Flight, StairTile, StairsCell, StairsDiagram, StairsError, StairsEvalConfig,
+    StairsGait, StairsReport, StairsSuccess, eval_stairs, stair_tiles,
+};
 pub use student_policy::StudentActor;
+pub use terrain_eval::{
+    TerrainCell, TerrainEvalConfig, TerrainEvalError, TerrainReport, eval_terrain,
+};
+pub use trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials, success_fraction};

@@ -29,6 +29,12 @@ pub trait Policy {
     fn recurrent_state(&self) -> Option<RecurrentState<'_>> {
         None
     }
+
+    /// Whether each action depends on its observation alone (no memory, no clock): such a
+    /// policy may act for many envs in turn. `false` unless a policy says so.
+    fn is_memoryless(&self) -> bool {
+        false
+    }
 }
 
 /// A recurrent policy's memory between steps: an LSTM's hidden and cell states, each
@@ -46,6 +52,9 @@ pub struct ZeroPolicy;
 impl Policy for ZeroPolicy {
     fn act(&mut self, _actor_obs: &[f32], actions: &mut [f32]) {
         actions.fill(0.0);
+    }
+    fn is_memoryless(&self) -> bool {
+        true
     }
 }
 

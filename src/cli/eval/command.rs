@@ -6,6 +6,8 @@ use std::process::ExitCode;
 use clap::Subcommand;
 
 use super::gait::{self, GaitArgs};
+use super::stairs::{self, StairsArgs};
+use super::terrain::{self, TerrainEvalArgs};
 
 /// `eval` verbs.
 #[derive(Debug, Subcommand)]
@@ -14,11 +16,20 @@ pub enum EvalCommand {
     /// falls under forward 0.5 m/s, backward 0.3 m/s, sideways 0.3 m/s and turning 0.5 rad/s;
     /// writes a gait diagram and a velocity-tracking PNG. The last line is a JSON object.
     Gait(GaitArgs),
+    /// The stair test on terrains/stairs_eval.toml: success up and down 10, 15 and 20 cm
+    /// risers from randomized starts, the gait measured on the stairs and a contact diagram of
+    /// one 20 cm climb. The last line is a JSON object.
+    Stairs(StairsArgs),
+    /// Success per terrain type and level of a preset (default terrains/curriculum.toml):
+    /// trials from every tile centre, a table and a heat map. The last line is a JSON object.
+    Terrain(TerrainEvalArgs),
 }
 
 /// Runs an `eval` verb.
 pub fn run(cmd: EvalCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         EvalCommand::Gait(args) => gait::run(args),
+        EvalCommand::Stairs(args) => stairs::run(args),
+        EvalCommand::Terrain(args) => terrain::run(args),
     }
 }

@@ -2,5 +2,8 @@
 
 mod command;
 pub mod gait;
+pub mod stairs;
+pub mod terrain;
+mod trial_env;
 
 pub use command::{EvalCommand, run};

@@ -1,0 +1,36 @@
+//! The env the trial verbs (`eval stairs`, `eval terrain`) drive: the policy's own training
+//! config (observations, scales, robot) on the verb's terrain, one env per trial of a batch.
+
+use std::path::Path;
+
+use anyhow::Context;
+
+use crate::cli::policy_source::PolicySource;
+use crate::env::VecEnv;
+use crate::eval::evaluation_config;
+
+/// The most envs one batch of trials runs at once.
+pub const MAX_BATCH: usize = 512;
+
+/// An evaluation env of `batch` envs on `terrain` (a preset path), stepping with `threads`
+/// workers. A policy with memory gets one env: it runs its trials one after another.
+pub fn trial_env(
+    source: &PolicySource,
+    terrain: &Path,
+    batch: usize,
+    threads: usize,
+) -> anyhow::Result<VecEnv> {
+    let mut cfg = evaluation_config(&source.env);
+    cfg.num_envs = if source.policy.is_memoryless() {
+        batch.clamp(1, MAX_BATCH)
+    } else {
+        1
+    };
+    VecEnv::new(&source.robot_config, Some(terrain), cfg, threads).with_context(|| {
+        format!(
+            "building the evaluation env for {} on {}",
+            source.name,
+            terrain.display()
+        )
+    })
+}
