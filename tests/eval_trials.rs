@@ -276,3 +276,81 @@ fn eval_terrain_runs_a_checkpoint_end_to_end_on_a_small_preset() {
     assert!(w > 100 && h > 100);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A stage-2 actor (height scan, encoders) trained for one iteration on the curriculum
+/// terrain: the stair test takes it, and refuses it on a preset whose scan grid differs.
+#[test]
+fn eval_stairs_takes_a_stage2_policy_trained_on_the_curriculum() {
+    let dir = scratch("stage2");
+    let config = dir.join("stage2.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "robot = \"hexapod\"\nterrain = \"{CURRICULUM}\"\niterations = 1\nthreads = 2\n\
+             [env]\nnum_envs = 4\n\
+             actor_obs = [\"proprio\", \"commands\", \"privileged\", \"height_scan\"]\n\
+             critic_obs = [\"proprio\", \"commands\", \"privileged\", \"height_scan\"]\n\
+             [ppo]\nnum_steps_per_env = 4\nnum_mini_batches = 1\nnum_learning_epochs = 1\n\
+             [policy.encoders]\n"
+        ),
+    )
+    .unwrap();
+    let run = dir.join("run");
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitforge"))
+        .args([
+            "train",
+            "--quiet",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let eval_out = dir.join("eval");
+    let r = gaitforge(&[
+        "eval",
+        "stairs",
+        "--policy",
+        run.to_str().unwrap(),
+        "--trials",
+        "1",
+        "--json",
+        "--out",
+        eval_out.to_str().unwrap(),
+    ]);
+    assert_eq!(r["cells"].as_array().unwrap().len(), 6);
+    // Another scan grid (0.2 m instead of 0.1 m) gives another layout: refused, named.
+    let coarse = dir.join("coarse_scan.toml");
+    let text = std::fs::read_to_string(STAIRS)
+        .unwrap()
+        .replace("spacing = 0.1", "spacing = 0.2");
+    std::fs::write(&coarse, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitforge"))
+        .args([
+            "eval",
+            "stairs",
+            "--policy",
+            run.to_str().unwrap(),
+            "--trials",
+            "1",
+        ])
+        .args([
+            "--terrain",
+            coarse.to_str().unwrap(),
+            "--out",
+            eval_out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("observation layout"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
