@@ -15,8 +15,8 @@ use super::{EnvConfig, ObsBlock, ObsLayout, ObsShape};
 use crate::mj::Data;
 use crate::robot::Robot;
 use crate::terrain::{
-    Curriculum, CurriculumState, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats, ScanConfig,
-    TerrainConfig, terrain_model,
+    Curriculum, CurriculumState, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats,
+    ScanConfig, TerrainConfig, terrain_model,
 };
 
 /// The ground the envs walk on.
@@ -648,7 +648,9 @@ impl VecEnv {
 /// Foot xy relative to the base at the nominal pose, base frame.
 fn nominal_foot_xy(robot: &Robot) -> Vec<[f64; 2]> {
     let mut data = Data::new(&robot.model);
-    robot.place_at(&mut data, [0.0, 0.0, robot.spawn_height]);
+    // Far above any terrain: at world (0, 0) a preset may have a step, and a robot placed
+    // inside it fills MuJoCo's contact arena for nothing. Only the xy offsets are kept.
+    robot.place_at(&mut data, [0.0, 0.0, robot.spawn_height + 100.0]);
     robot
         .foot_sites
         .iter()

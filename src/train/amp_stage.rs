@@ -92,8 +92,38 @@ pub struct AmpStage {
     style_sum: f64,
     style_count: usize,
     score_seconds: f64,
-    saturated_for: usize,
+    saturation: SaturationWatch,
+    warning: Option<String>,
+}
+
+/// Counts iterations in a row with a saturated discriminator; one warning per streak.
+#[derive(Debug, Clone, Copy, Default)]
+struct SaturationWatch {
+    streak: usize,
     warned: bool,
+}
+
+impl SaturationWatch {
+    /// Takes one update's mean scores; the warning when the streak reaches its length.
+    fn observe(&mut self, expert: f64, policy: f64) -> Option<String> {
+        if !(expert > SATURATED_EXPERT && policy < SATURATED_POLICY) {
+            *self = SaturationWatch::default();
+            return None;
+        }
+        self.streak += 1;
+        if self.streak < SATURATION_ITERATIONS || self.warned {
+            return None;
+        }
+        self.warned = true;
+        Some(format!(
+            "warning: the discriminator has saturated for {} iterations (expert score above \
+             {SATURATED_EXPERT}, policy score below {SATURATED_POLICY}): the style reward is \
+             near 0 everywhere and no longer guides the policy. Try a larger \
+             amp.gradient_penalty_coef, fewer amp.updates_per_iteration or a smaller \
+             amp.learning_rate (docs/learning.md, \"AMP schedule\").",
+            self.streak
+        ))
+    }
 }
 
 impl AmpStage {
@@ -118,8 +148,8 @@ impl AmpStage {
             style_sum: 0.0,
             style_count: 0,
             score_seconds: 0.0,
-            saturated_for: 0,
-            warned: false,
+            saturation: SaturationWatch::default(),
+            warning: None,
         })
     }
 
@@ -224,28 +254,12 @@ impl Stage for AmpStage {
             learning_rate: lr as f64,
         };
         (self.style_sum, self.style_count, self.score_seconds) = (0.0, 0, 0.0);
-        if stats.expert_d > SATURATED_EXPERT && stats.policy_d < SATURATED_POLICY {
-            self.saturated_for += 1;
-        } else {
-            self.saturated_for = 0;
-            self.warned = false;
-        }
+        self.warning = self.saturation.observe(stats.expert_d, stats.policy_d);
         Ok(columns)
     }
 
     fn warning(&mut self) -> Option<String> {
-        if self.saturated_for < SATURATION_ITERATIONS || self.warned {
-            return None;
-        }
-        self.warned = true;
-        Some(format!(
-            "warning: the discriminator has saturated for {} iterations (expert score above \
-             {SATURATED_EXPERT}, policy score below {SATURATED_POLICY}): the style reward is \
-             near 0 everywhere and no longer guides the policy. Try a larger \
-             amp.gradient_penalty_coef, fewer amp.updates_per_iteration or a smaller \
-             amp.learning_rate (docs/learning.md, \"AMP schedule\").",
-            self.saturated_for
-        ))
+        self.warning.take()
     }
 
     fn save(&self, dir: &Path, iteration: usize) -> anyhow::Result<()> {
@@ -393,4 +407,29 @@ fn load_amp_state(path: &Path, amp: &mut Amp, replay: &mut ReplayBuffer) -> anyh
         )
         .map_err(|e| bad(format!("replay buffer: {e}")))?;
     Ok(extra.iteration)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_saturated_discriminator_is_reported_once_per_streak() {
+        let mut watch = SaturationWatch::default();
+        let warnings = |watch: &mut SaturationWatch, n: usize, e: f64, p: f64| {
+            (0..n).filter_map(|_| watch.observe(e, p)).count()
+        };
+        assert_eq!(
+            warnings(&mut watch, SATURATION_ITERATIONS - 1, 0.97, -0.97),
+            0
+        );
+        assert_eq!(warnings(&mut watch, 1, 0.97, -0.97), 1);
+        assert_eq!(warnings(&mut watch, 50, 0.97, -0.97), 0, "once per streak");
+        // One healthy iteration ends the streak; a new one warns again.
+        assert_eq!(warnings(&mut watch, 1, 0.90, -0.97), 0);
+        assert_eq!(warnings(&mut watch, SATURATION_ITERATIONS, 0.99, -0.99), 1);
+        // Only both scores past their bounds count.
+        let mut watch = SaturationWatch::default();
+        assert_eq!(warnings(&mut watch, 100, 0.99, -0.5), 0);
+    }
 }

@@ -17,16 +17,16 @@ mod trainer;
 mod update;
 mod warm_start;
 
+pub use amp_stage::{AMP_STATE_FILE, AmpColumns, AmpStage, load_expert};
 pub use checkpoint::{
     ACTOR_CRITIC_KIND, TrainingCheckpoint, TrainingCheckpointError, load_policy_checkpoint,
     load_training_checkpoint, read_training_metadata, save_training_checkpoint,
 };
-pub use amp_stage::{AMP_STATE_FILE, AmpColumns, AmpStage, load_expert};
 pub use config::{MAX_THREADS, TrainConfig};
-pub use level_columns::LevelColumns;
 pub use csv_record::{Record, RecordError, to_record};
 pub use iteration_row::{IterationRow, RewardTerms};
 pub use layout_check::{check_collider, check_layouts};
+pub use level_columns::LevelColumns;
 pub use metrics::{Continued, MetricsCsv, MetricsError};
-pub use warm_start::warm_start;
 pub use trainer::{CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainOutcome, train};
+pub use warm_start::warm_start;

@@ -93,9 +93,7 @@ pub fn warm_start(source: &Path, env: &VecEnv, ac: &mut ActorCritic) -> anyhow::
 
 /// A tensor's shape and values.
 fn tensor<'a>(store: &'a ParamStore, name: &str) -> Option<(Vec<usize>, &'a [f32])> {
-    store
-        .find(name)
-        .map(|t| (t.shape.clone(), store.get(t.id)))
+    store.find(name).map(|t| (t.shape.clone(), store.get(t.id)))
 }
 
 fn shape_error(file: &Path, name: &str, old: &[usize], new: &[usize], why: &str) -> anyhow::Error {
@@ -117,13 +115,23 @@ fn copy_layers(
     // Width of the previous stage-1 layer (the rows copied into the previous new layer).
     let mut prev_rows = 0;
     loop {
-        let (w, b) = (format!("actor.{}.weight", 2 * k), format!("actor.{}.bias", 2 * k));
-        let (old_w, new_w) = (tensor(old, &w), new.find(&w).map(|t| (t.shape.clone(), t.id)));
+        let (w, b) = (
+            format!("actor.{}.weight", 2 * k),
+            format!("actor.{}.bias", 2 * k),
+        );
+        let (old_w, new_w) = (
+            tensor(old, &w),
+            new.find(&w).map(|t| (t.shape.clone(), t.id)),
+        );
         let (Some((os, ov)), Some((ns, nid))) = (old_w, new_w) else {
             match (tensor(old, &w).is_some(), new.find(&w).is_some()) {
                 (false, false) => return Ok(k),
                 (old_has, _) => {
-                    let (o, n) = if old_has { ("has", "lacks") } else { ("lacks", "has") };
+                    let (o, n) = if old_has {
+                        ("has", "lacks")
+                    } else {
+                        ("lacks", "has")
+                    };
                     anyhow::bail!(
                         "init_from: {}: the stage-1 actor {o} tensor `{w}` and this actor {n} it: \
                          the warm start needs as many actor layers",

@@ -83,7 +83,12 @@ impl ReplayBuffer {
 
     /// Puts back what [`ReplayBuffer::stored`] and [`ReplayBuffer::next_slot`] gave (a
     /// checkpoint's buffer); refuses contents that do not fit this buffer.
-    pub fn restore(&mut self, states: &[f32], next_states: &[f32], next: usize) -> Result<(), String> {
+    pub fn restore(
+        &mut self,
+        states: &[f32],
+        next_states: &[f32],
+        next: usize,
+    ) -> Result<(), String> {
         let d = self.state_dim;
         let len = states.len() / d;
         if states.len() != next_states.len() || !states.len().is_multiple_of(d) {
