@@ -73,7 +73,7 @@ impl Default for AmpConfig {
             tile: 128,
             seed: 0,
             batch_size: 4096,
-            updates_per_iteration: 8,
+            updates_per_iteration: 4,
             learning_rate: 1e-4,
         }
     }
