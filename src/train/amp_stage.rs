@@ -152,22 +152,6 @@ impl AmpStage {
             warning: None,
         })
     }
-
-    /// The discriminator and its normalizer.
-    pub fn amp(&self) -> &Amp {
-        &self.amp
-    }
-
-    /// The policy transitions kept for the discriminator.
-    pub fn replay(&self) -> &ReplayBuffer {
-        &self.replay
-    }
-
-    /// Restarts the transition chain from the envs' current states (after the envs were reset,
-    /// e.g. by a resume).
-    pub fn restart_from(&mut self, env: &VecEnv) {
-        self.state.copy_from_slice(&env.buffers.amp_obs);
-    }
 }
 
 /// Reads the experience at `path` and checks it against the env: same robot, same AMP layout,
@@ -269,7 +253,8 @@ impl Stage for AmpStage {
     }
 
     fn resume(&mut self, dir: &Path, iteration: usize, env: &VecEnv) -> anyhow::Result<()> {
-        self.restart_from(env);
+        // The envs were reset: the transition chain starts again from their new states.
+        self.state.copy_from_slice(&env.buffers.amp_obs);
         let path = dir.join(AMP_STATE_FILE);
         let saved = load_amp_state(&path, &mut self.amp, &mut self.replay)?;
         if saved != iteration {

@@ -141,7 +141,8 @@ fn copy_layers(
             }
         };
         let (o_out, o_in, n_out, n_in) = (os[0], os[1], ns[0], ns[1]);
-        if n_out < o_out {
+        // Inputs of later layers are the previous layer's units: as wide, and fed by it.
+        if n_out < o_out || (k > 0 && (n_in < o_in || o_in != prev_rows)) {
             return Err(shape_error(
                 file,
                 &w,
@@ -167,15 +168,6 @@ fn copy_layers(
                 }
             }
         } else {
-            if n_in < o_in || o_in != prev_rows {
-                return Err(shape_error(
-                    file,
-                    &w,
-                    &os,
-                    &ns,
-                    "a layer is copied into one at least as wide",
-                ));
-            }
             for r in 0..n_out {
                 for c in 0..n_in {
                     values[r * n_in + c] = if c >= o_in {
