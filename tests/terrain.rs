@@ -3,11 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use gaitforge::mj::Data;
+use gaitforge::mj::{Data, GeomKind, ObjKind};
 use gaitforge::terrain::{
     Curriculum, CurriculumConfig, HeightGrid, HeightScan, Move, PromotionRule, ResetStats,
     ScanConfig, ScanMode, TerrainConfig, TerrainError, TerrainType, cell_height, ray_check,
-    riser_profile, terrain_mjcf, terrain_model, write_heights,
+    riser_profile, terrain_model, terrain_model_from_path, write_heights,
 };
 
 fn root() -> PathBuf {
@@ -402,12 +402,12 @@ fn mujoco_scene_replaces_the_floor_and_collides() {
         ],
         0,
     );
-    let xml = terrain_mjcf(&box_scene(), &g, Path::new("box")).unwrap();
-    assert!(!xml.contains("name=\"floor\""), "{xml}");
-    assert!(xml.contains("<hfield name=\"terrain\""), "{xml}");
-    assert!(xml.contains("type=\"hfield\" hfield=\"terrain\""), "{xml}");
+    // The floor plane became the heightfield's geom, keeping its name; no plane is left.
+    let (model, handle) = terrain_model(&box_scene(), &g, Path::new("box")).unwrap();
+    assert_eq!(model.name(ObjKind::Geom, handle.geom), Some("floor"));
+    assert_eq!(model.geom_kind(handle.geom), GeomKind::Hfield);
+    assert!((0..model.ngeom()).all(|i| model.geom_kind(i) != GeomKind::Plane));
     // Drop the box onto the top of a stairs-down platform: it rests on the terrain.
-    let (model, _) = terrain_model(&box_scene(), &g, Path::new("box")).unwrap();
     let column = columns_of(&g, TerrainType::StairsDown)[0];
     let tile = *g.tile(1, column);
     assert!((tile.origin[2] - 1.6).abs() < 1e-6, "8 risers of 0.20 m");
@@ -430,16 +430,26 @@ fn mujoco_scene_replaces_the_floor_and_collides() {
 #[test]
 fn mujoco_scene_errors_are_clear() {
     let g = grid("flat.toml", &[], 0);
-    let no_floor = "<mujoco><worldbody><geom name=\"ground\" type=\"plane\" size=\"1 1 1\"/></worldbody></mujoco>";
-    let e = terrain_mjcf(no_floor, &g, Path::new("x.xml"))
+    // Two planes, neither named "floor": refused, naming both.
+    let two = "<mujoco><worldbody><geom name=\"a\" type=\"plane\" size=\"1 1 1\"/><geom name=\"b\" type=\"plane\" size=\"1 1 1\"/></worldbody></mujoco>";
+    let e = terrain_model(two, &g, Path::new("x.xml"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("x.xml") && e.contains("floor"), "{e}");
-    let boxy = "<mujoco><worldbody><geom name=\"floor\" type=\"box\" size=\"1 1 1\"/></worldbody></mujoco>";
-    let e = terrain_mjcf(boxy, &g, Path::new("x.xml"))
+    assert!(e.contains("x.xml") && e.contains("\"a\"") && e.contains("\"b\""), "{e}");
+    let tilted = "<mujoco><worldbody><geom type=\"plane\" size=\"1 1 1\" euler=\"0.1 0 0\"/></worldbody></mujoco>";
+    let e = terrain_model(tilted, &g, Path::new("x.xml"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("plane"), "{e}");
+    assert!(e.contains("rotated"), "{e}");
+    let raised = "<mujoco><worldbody><geom type=\"plane\" size=\"1 1 1\" pos=\"0 0 0.3\"/></worldbody></mujoco>";
+    let e = terrain_model(raised, &g, Path::new("x.xml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("origin"), "{e}");
+    // No plane at all: a terrain geom is added.
+    let bare = "<mujoco><worldbody><body><freejoint/><geom type=\"sphere\" size=\"0.1\"/></body></worldbody></mujoco>";
+    let (model, handle) = terrain_model(bare, &g, Path::new("bare.xml")).unwrap();
+    assert_eq!(model.name(ObjKind::Geom, handle.geom), Some("terrain"));
     // A grid whose heights exceed the compiled range is refused.
     let (mut model, handle) = terrain_model(&box_scene(), &g, Path::new("flat")).unwrap();
     let bigger = grid(
@@ -682,8 +692,7 @@ fn shipped_robots_stand_on_the_terrain() {
         let config_path = robot_config_path(name);
         let config = RobotConfig::from_path(&config_path).unwrap();
         let mjcf_path = config.resolve_mjcf(&config_path);
-        let xml = std::fs::read_to_string(&mjcf_path).unwrap();
-        let (model, _) = terrain_model(&xml, &g, &mjcf_path).unwrap();
+        let (model, _) = terrain_model_from_path(&mjcf_path, &g).unwrap();
         let robot = Robot::from_parts(config, config_path, mjcf_path, model).unwrap();
         let model = &robot.model;
         let pd = PdController::nominal(&robot);

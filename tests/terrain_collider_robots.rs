@@ -8,7 +8,7 @@ use gaitforge::control::PdController;
 use gaitforge::math::roll_pitch;
 use gaitforge::mj::{Data, TerrainCollider, Warning};
 use gaitforge::robot::{Robot, robot_config_path};
-use gaitforge::terrain::{HeightGrid, TerrainConfig, terrain_model};
+use gaitforge::terrain::{HeightGrid, TerrainConfig, terrain_model_from_path};
 
 const ROBOTS: [&str; 4] = ["hexapod", "go1", "go2", "b2"];
 
@@ -21,8 +21,7 @@ fn on_terrain(name: &str, preset: &str, collider: TerrainCollider) -> (Robot, He
     let robot = Robot::load(robot_config_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
     let cfg = TerrainConfig::from_path(&root().join("terrains").join(preset)).unwrap();
     let grid = HeightGrid::generate(&cfg, cfg.seed).unwrap();
-    let xml = std::fs::read_to_string(&robot.mjcf_path).unwrap();
-    let (mut model, _) = terrain_model(&xml, &grid, &robot.mjcf_path).unwrap();
+    let (mut model, _) = terrain_model_from_path(&robot.mjcf_path, &grid).unwrap();
     model.set_terrain_collider(collider).unwrap();
     let robot = Robot::from_parts(robot.config, robot.config_path, robot.mjcf_path, model).unwrap();
     (robot, grid, cfg.tile_size)
@@ -45,10 +44,8 @@ fn foremost_foot(robot: &Robot) -> f64 {
     let mut data = Data::new(&robot.model);
     // High above the terrain: only the offsets matter.
     robot.place_standing(&mut data, [0.0, 0.0], 10.0);
-    robot
-        .foot_sites
-        .iter()
-        .map(|&s| data.site_xpos()[s][0])
+    (0..robot.feet.len())
+        .map(|i| robot.foot_position(&data, i)[0])
         .fold(f64::NEG_INFINITY, f64::max)
 }
 

@@ -16,7 +16,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// List the built-in robots and validate their configs, or check one config.
+    /// List the built-in robots and validate their configs, check one, or draft one from an MJCF.
     Robots(robots::RobotsArgs),
     /// Measure speeds; the last line printed is a JSON object.
     #[command(subcommand)]

@@ -34,10 +34,16 @@ impl PdController {
     }
 
     /// Writes the torques that drive the robot's joints toward `targets` (rad, action order)
-    /// into `data`'s controls.
+    /// into `data`'s controls; with servo actuation, the targets themselves.
     #[inline]
     pub fn apply(&self, robot: &Robot, targets: &[f64], data: &mut Data) {
         debug_assert_eq!(targets.len(), robot.dof());
+        if robot.drives_servos() {
+            for (j, &a) in robot.actuators.iter().enumerate() {
+                data.ctrl_mut()[a] = targets[j];
+            }
+            return;
+        }
         for (j, slot) in robot.joints.iter().enumerate() {
             let q = data.qpos()[slot.qpos_adr];
             let qdot = data.qvel()[slot.dof_adr];

@@ -8,6 +8,10 @@ pub const MAX_ENVS: usize = 100_000;
 pub const MAX_DECIMATION: usize = 100;
 /// The most randomized model copies.
 pub const MAX_MODEL_POOL: usize = 1024;
+/// The default simulation timestep, s (legged_gym's and the shipped MJCFs').
+pub const DEFAULT_SIM_DT: f64 = 0.005;
+/// The longest timestep a config may ask for, s.
+pub const MAX_SIM_DT: f64 = 0.05;
 
 /// The environment's settings. Every key has a default (legged_gym's or the paper's); a TOML
 /// table `[env]` in a training config overrides any subset, and unknown keys are errors.
@@ -16,6 +20,10 @@ pub const MAX_MODEL_POOL: usize = 1024;
 pub struct EnvConfig {
     /// Number of parallel envs, 1 to 100000.
     pub num_envs: usize,
+    /// Simulation timestep, s (positive, at most 0.05). It replaces the MJCF's own, with a
+    /// one-line notice when they differ, so the policy rate is sim_dt x decimation whatever
+    /// model is loaded.
+    pub sim_dt: f64,
     /// Physics substeps per policy step (sim dt 0.005 s x 4 = 50 Hz policy), 1 to 100.
     pub decimation: usize,
     /// Episode length, s (positive); reaching it is a timeout (bootstrapped), not a failure.
@@ -45,6 +53,7 @@ impl Default for EnvConfig {
         use super::ObsBlock::*;
         EnvConfig {
             num_envs: 512,
+            sim_dt: DEFAULT_SIM_DT,
             decimation: 4,
             episode_length_s: 20.0,
             seed: 1,
@@ -345,6 +354,13 @@ impl Default for TerminationConfig {
 impl Validate for EnvConfig {
     fn validate(&self) -> Result<(), InvalidValue> {
         check::count("num_envs", self.num_envs, 1..=MAX_ENVS)?;
+        check::positive("sim_dt", self.sim_dt)?;
+        if self.sim_dt > MAX_SIM_DT {
+            return Err(InvalidValue::new(
+                "sim_dt",
+                format!("{} s is above {MAX_SIM_DT} s", self.sim_dt),
+            ));
+        }
         check::count("decimation", self.decimation, 1..=MAX_DECIMATION)?;
         check::positive("episode_length_s", self.episode_length_s)?;
         for (key, blocks) in [

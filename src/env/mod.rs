@@ -15,7 +15,7 @@ mod vec_env;
 pub use collider_choice::ColliderChoice;
 pub use commands::{Command, wrap_angle};
 pub use config::{
-    CommandConfig, EnvConfig, GaitRewardConfig, ObsConfig, RandomizationConfig, RewardScales,
+    CommandConfig, DEFAULT_SIM_DT, EnvConfig, GaitRewardConfig, ObsConfig, RandomizationConfig, RewardScales,
     TerminationConfig,
 };
 pub use env_slot::{EpisodeEnd, EpisodeSummary, env_rng};

@@ -1,5 +1,5 @@
 use crate::math::{quat_from_wxyz, rotate_inverse};
-use crate::mj::{Data, ObjKind};
+use crate::mj::Data;
 use crate::robot::Robot;
 
 /// Everything observations, rewards and terminations read about one env after a policy step,
@@ -86,12 +86,12 @@ impl RobotState {
             self.qddot[j] = (qd - self.qdot[j]) / policy_dt;
             self.q[j] = qpos[slot.qpos_adr];
             self.qdot[j] = qd;
-            self.torques[j] = data.ctrl()[robot.actuators[j]];
+            // The force the actuator applied after its clamps (gear 1: the joint torque).
+            self.torques[j] = data.actuator_force()[robot.actuators[j]];
         }
-        for (i, &site) in robot.foot_sites.iter().enumerate() {
-            self.foot_pos[i] = data.site_xpos()[site];
-            let vel = data.object_velocity(model, ObjKind::Site, site, false);
-            self.foot_vel[i] = [vel[3], vel[4], vel[5]];
+        for i in 0..robot.feet.len() {
+            self.foot_pos[i] = robot.foot_position(data, i);
+            self.foot_vel[i] = robot.foot_velocity(data, i);
             self.foot_force[i] = [0.0; 3];
         }
         self.penalized_contact.fill(false);

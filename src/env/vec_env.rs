@@ -13,10 +13,10 @@ use super::randomization::{ModelVariant, build_model_pool};
 use super::rewards::REWARD_TERMS;
 use super::{EnvConfig, ObsBlock, ObsLayout, ObsShape};
 use crate::mj::Data;
-use crate::robot::Robot;
+use crate::robot::{ArenaSize, Robot};
 use crate::terrain::{
     Curriculum, CurriculumState, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats,
-    ScanConfig, TerrainConfig, terrain_model,
+    ScanConfig, TerrainConfig, terrain_model_from_path,
 };
 
 /// The ground the envs walk on.
@@ -119,6 +119,11 @@ pub struct VecEnv {
     /// Per env: the episode's spawn origin and tracking sum, for the curriculum.
     origins: Vec<[f64; 3]>,
     tracking_sums: Vec<f64>,
+    /// Per env: steps the current episode can run, max minus the step it started at (less than
+    /// the max after [`VecEnv::randomize_episode_progress`]); the curriculum judges tracking
+    /// and distance over this, so a shortened first episode does not read as a poor one.
+    episode_budget: Vec<f64>,
+    arena: ArenaSize,
 }
 
 /// Errors from building the environment.
@@ -167,12 +172,7 @@ impl VecEnv {
             Some(preset) => {
                 let tcfg = TerrainConfig::from_path(preset)?;
                 let grid = HeightGrid::generate(&tcfg, tcfg.seed)?;
-                let xml =
-                    std::fs::read_to_string(&robot.mjcf_path).map_err(|source| EnvError::Io {
-                        path: robot.mjcf_path.clone(),
-                        source,
-                    })?;
-                let (model, _handle) = terrain_model(&xml, &grid, &robot.mjcf_path)?;
+                let (model, _handle) = terrain_model_from_path(&robot.mjcf_path, &grid)?;
                 let robot =
                     Robot::from_parts(robot.config, robot.config_path, robot.mjcf_path, model)?;
                 let curriculum = Curriculum::new(&tcfg.curriculum, &grid, cfg.num_envs, cfg.seed);
@@ -185,11 +185,34 @@ impl VecEnv {
             }
         };
         let mut robot = robot;
+        if let Some(notice) = robot.set_timestep(cfg.sim_dt) {
+            eprintln!("{notice}");
+        }
+        let dr = &cfg.randomization;
+        if robot.drives_servos()
+            && dr.enabled
+            && [dr.kp, dr.kd, dr.motor_strength] != [[1.0, 1.0]; 3]
+        {
+            eprintln!(
+                "{}: actuation = \"servo\": the model's servos act, so env.randomization.kp, kd and motor_strength do not apply",
+                robot.config_path.display()
+            );
+        }
         let collider = cfg
             .terrain_collider
             .resolve(robot.config.terrain_contacts.collider);
         // On the final model (after a terrain rebuilt it), before the pool copies it.
         robot.use_terrain_collider(collider)?;
+        let grid = match &ground {
+            Ground::Grid(g) => Some(g.as_ref()),
+            Ground::Flat => None,
+        };
+        let arena = robot
+            .size_arena(grid)
+            .map_err(|source| crate::robot::RobotError::Model {
+                config: robot.config_path.clone(),
+                source,
+            })?;
         let scan = HeightScan::new(&scan_cfg);
         let pool = Arc::new(build_model_pool(&robot, &cfg.randomization, cfg.seed));
         let policy_dt = robot.model.timestep() * cfg.decimation as f64;
@@ -245,6 +268,8 @@ impl VecEnv {
             pool_threads,
             origins: vec![[0.0; 3]; n],
             tracking_sums: vec![0.0; n],
+            episode_budget: vec![0.0; n],
+            arena,
         };
         env.build_slots();
         Ok(env)
@@ -345,6 +370,10 @@ impl VecEnv {
         self.reset_all();
         Ok(())
     }
+    /// The per-env arena and where its size came from.
+    pub fn arena(&self) -> ArenaSize {
+        self.arena
+    }
     /// Bytes of simulation state per env: its mjData and slot, plus its share of the model
     /// pool (each pool model holds its own copy of the terrain heightfield).
     pub fn bytes_per_env(&self) -> usize {
@@ -415,6 +444,7 @@ impl VecEnv {
                 .for_each(|slot| slot.reset(&cx, origins[slot.index]))
         });
         self.tracking_sums.fill(0.0);
+        self.episode_budget.fill(0.0);
         self.observe_all();
     }
 
@@ -422,8 +452,9 @@ impl VecEnv {
     /// the envs' timeouts (and resets) spread evenly instead of all falling in one step.
     pub fn randomize_episode_progress(&mut self) {
         let max = self.max_episode_steps();
-        for slot in &mut self.slots {
+        for (slot, budget) in self.slots.iter_mut().zip(&mut self.episode_budget) {
             slot.episode_step = slot.rng.random_range(0..max.max(1));
+            *budget = (max - slot.episode_step) as f64;
         }
     }
 
@@ -504,6 +535,11 @@ impl VecEnv {
                 }
             }
             let max_steps = self.shared.max_episode_steps() as f64;
+            // 0 = not set by a randomized start: the whole episode.
+            let budget = match self.episode_budget[i] {
+                b if b > 0.0 => b.min(max_steps),
+                _ => max_steps,
+            };
             if let Some(curriculum) = &mut self.curriculum {
                 let base = self.slots[i].state.base_pos;
                 let o = self.origins[i];
@@ -511,14 +547,16 @@ impl VecEnv {
                 let stats = ResetStats {
                     distance: ((base[0] - o[0]).powi(2) + (base[1] - o[1]).powi(2)).sqrt(),
                     commanded_distance: (cmd[0] * cmd[0] + cmd[1] * cmd[1]).sqrt()
-                        * self.shared.cfg.episode_length_s,
-                    tracking: self.tracking_sums[i] / max_steps,
+                        * self.shared.cfg.episode_length_s
+                        * (budget / max_steps),
+                    tracking: self.tracking_sums[i] / budget,
                 };
                 curriculum.update(i, &stats);
                 self.origins[i] = curriculum.origin(i);
                 self.slots[i].constant_yaw = curriculum.constant_yaw(i);
             }
             self.tracking_sums[i] = 0.0;
+            self.episode_budget[i] = max_steps;
             self.finished.push(summary);
         }
         if reset_any {
@@ -593,6 +631,7 @@ impl VecEnv {
     pub fn reset_at(&mut self, i: usize, origin: [f64; 3], yaw: f64) {
         self.origins[i] = origin;
         self.tracking_sums[i] = 0.0;
+        self.episode_budget[i] = 0.0;
         let cx = self.shared.context();
         // The reset first places the base at the origin's z and then lifts it onto its
         // lowest foot, so the final height does not depend on that z; starting above the
@@ -651,11 +690,9 @@ fn nominal_foot_xy(robot: &Robot) -> Vec<[f64; 2]> {
     // Far above any terrain: at world (0, 0) a preset may have a step, and a robot placed
     // inside it fills MuJoCo's contact arena for nothing. Only the xy offsets are kept.
     robot.place_at(&mut data, [0.0, 0.0, robot.spawn_height + 100.0]);
-    robot
-        .foot_sites
-        .iter()
-        .map(|&s| {
-            let p = data.site_xpos()[s];
+    (0..robot.feet.len())
+        .map(|i| {
+            let p = robot.foot_position(&data, i);
             [p[0], p[1]]
         })
         .collect()

@@ -19,16 +19,16 @@ use crate::plot::{
     text_style,
 };
 
-const PAPER: Rgb = [255, 255, 255];
-const INK: Rgb = [0, 0, 0];
-const GRID: Rgb = [226, 226, 226];
+pub(super) const PAPER: Rgb = [255, 255, 255];
+pub(super) const INK: Rgb = [0, 0, 0];
+pub(super) const GRID: Rgb = [226, 226, 226];
 const ROW_RULE: Rgb = [236, 236, 236];
 const GROUP_RULE: Rgb = [150, 150, 150];
 const BOUNDARY: Rgb = [150, 150, 150];
 const DISCARDED: Rgb = [234, 234, 234];
 const FALL: Rgb = [214, 39, 40];
 /// Stance colour per gait group (distinct, print-safe); feet outside every group use the last.
-const GROUP_COLOURS: [Rgb; 5] = [
+pub(super) const GROUP_COLOURS: [Rgb; 5] = [
     [31, 119, 180],
     [255, 127, 14],
     [44, 160, 44],
@@ -39,35 +39,35 @@ const COMMAND: Rgb = [0, 0, 0];
 const MEASURED: Rgb = [31, 119, 180];
 
 /// Figure width, px.
-const WIDTH: u32 = 1200;
+pub(super) const WIDTH: u32 = 1200;
 const TITLE_SIZE: f64 = 20.0;
 const SUBTITLE_SIZE: f64 = 14.0;
 const LABEL_SIZE: f64 = 15.0;
 const TICK_SIZE: f64 = 13.0;
-const LEGEND_SIZE: f64 = 14.0;
+pub(super) const LEGEND_SIZE: f64 = 14.0;
 const FOOT_SIZE: f64 = 14.0;
 /// Left of the plotting area: tick labels and the y-axis label.
-const LEFT: u32 = 90;
+pub(super) const LEFT: u32 = 90;
 const RIGHT: u32 = 24;
 /// Room left of the rotated y-axis label.
 const MARGIN_LEFT: u32 = 10;
 /// Under a plotting area: tick labels alone, or tick labels and "Time [s]".
 const X_TICKS_H: u32 = 26;
-const X_DESC_H: u32 = 48;
+pub(super) const X_DESC_H: u32 = 48;
 /// Height of the row of segment names over the first panel.
 const NAMES_H: u32 = 22;
-const LEGEND_H: u32 = 44;
+pub(super) const LEGEND_H: u32 = 44;
 const STANCE_ROW_H: u32 = 26;
 const VELOCITY_PANEL_H: u32 = 150;
 const X_TICKS: usize = 16;
 
-type Chart<'a, 'b> =
+pub(super) type Chart<'a, 'b> =
     ChartContext<'a, GlyphBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Where a panel's plotting area landed: pixel ranges (end exclusive) and the data ranges
 /// they show.
 #[derive(Debug, Clone, PartialEq)]
-struct PanelPixels {
+pub(super) struct PanelPixels {
     x_px: Range<i32>,
     y_px: Range<i32>,
     x: (f64, f64),
@@ -84,12 +84,13 @@ struct Layout {
 
 /// A panel's axes: data ranges, whether "Time [s]" goes under it, the y-axis label and how
 /// many y ticks (0: none, the rows are labelled instead).
-struct AxesSpec<'s> {
-    x: (f64, f64),
-    y: (f64, f64),
-    time_label: bool,
-    y_desc: Option<&'s str>,
-    y_ticks: usize,
+pub(super) struct AxesSpec<'s> {
+    pub(super) x: (f64, f64),
+    pub(super) y: (f64, f64),
+    /// The x-axis label, when the panel carries one.
+    pub(super) x_desc: Option<&'s str>,
+    pub(super) y_desc: Option<&'s str>,
+    pub(super) y_ticks: usize,
 }
 
 /// Decimals that tell apart the ticks plotters puts on `range` when asked for at most `ticks`
@@ -143,14 +144,14 @@ fn row_order(feet: usize, groups: &[Vec<usize>]) -> Vec<usize> {
 }
 
 /// The title block's height: first line large, further lines small.
-fn title_height(title: &str) -> u32 {
+pub(super) fn title_height(title: &str) -> u32 {
     let lines = title.lines().count() as u32;
     let first = (TITLE_SIZE * 1.4).round() as u32;
     let rest = (SUBTITLE_SIZE * 1.4).round() as u32;
     12 + first.min(lines * first) + lines.saturating_sub(1) * rest
 }
 
-fn draw_title(root: &Area<'_>, title: &str) -> Result<(), DrawError> {
+pub(super) fn draw_title(root: &Area<'_>, title: &str) -> Result<(), DrawError> {
     let mut y = 12;
     for (i, line) in title.lines().enumerate() {
         let size = if i == 0 { TITLE_SIZE } else { SUBTITLE_SIZE };
@@ -161,14 +162,14 @@ fn draw_title(root: &Area<'_>, title: &str) -> Result<(), DrawError> {
 }
 
 /// The full-width strip of `root` from row `top`, `h` pixels tall.
-fn band<'b>(root: &Area<'b>, top: u32, h: u32) -> Area<'b> {
+pub(super) fn band<'b>(root: &Area<'b>, top: u32, h: u32) -> Area<'b> {
     root.clone().shrink((0, top), (WIDTH, h))
 }
 
 /// The chart for `spec` on `area`, room left for the axes' labels.
-fn chart<'a, 'b>(area: &'a Area<'b>, spec: &AxesSpec<'_>) -> Result<Chart<'a, 'b>, DrawError> {
+pub(super) fn chart<'a, 'b>(area: &'a Area<'b>, spec: &AxesSpec<'_>) -> Result<Chart<'a, 'b>, DrawError> {
     ChartBuilder::on(area)
-        .x_label_area_size(if spec.time_label { X_DESC_H } else { X_TICKS_H })
+        .x_label_area_size(if spec.x_desc.is_some() { X_DESC_H } else { X_TICKS_H })
         .y_label_area_size(LEFT - MARGIN_LEFT)
         .margin_left(MARGIN_LEFT)
         .margin_right(RIGHT)
@@ -176,7 +177,7 @@ fn chart<'a, 'b>(area: &'a Area<'b>, spec: &AxesSpec<'_>) -> Result<Chart<'a, 'b
 }
 
 /// The chart's mesh: light grid at the ticks, thin black axes, tick labels and axis labels.
-fn mesh(chart: &mut Chart<'_, '_>, spec: &AxesSpec<'_>) -> Result<(), DrawError> {
+pub(super) fn mesh(chart: &mut Chart<'_, '_>, spec: &AxesSpec<'_>) -> Result<(), DrawError> {
     let xd = tick_decimals(spec.x, X_TICKS);
     let yd = tick_decimals(spec.y, spec.y_ticks);
     let x_fmt = move |v: &f64| format!("{v:.xd$}");
@@ -195,8 +196,8 @@ fn mesh(chart: &mut Chart<'_, '_>, spec: &AxesSpec<'_>) -> Result<(), DrawError>
     if spec.y_ticks == 0 {
         mesh.disable_y_mesh();
     }
-    if spec.time_label {
-        mesh.x_desc("Time [s]");
+    if let Some(desc) = spec.x_desc {
+        mesh.x_desc(desc);
     }
     if let Some(desc) = spec.y_desc {
         mesh.y_desc(desc);
@@ -204,7 +205,7 @@ fn mesh(chart: &mut Chart<'_, '_>, spec: &AxesSpec<'_>) -> Result<(), DrawError>
     mesh.draw()
 }
 
-fn pixels(chart: &Chart<'_, '_>, spec: &AxesSpec<'_>) -> PanelPixels {
+pub(super) fn pixels(chart: &Chart<'_, '_>, spec: &AxesSpec<'_>) -> PanelPixels {
     let (x_px, y_px) = chart.plotting_area().get_pixel_range();
     PanelPixels {
         x_px,
@@ -216,7 +217,7 @@ fn pixels(chart: &Chart<'_, '_>, spec: &AxesSpec<'_>) -> PanelPixels {
 
 /// A thin black box just outside the plotting area (on the mesh's left and bottom axes),
 /// over whatever was drawn in it.
-fn frame(root: &Area<'_>, p: &PanelPixels) -> Result<(), DrawError> {
+pub(super) fn frame(root: &Area<'_>, p: &PanelPixels) -> Result<(), DrawError> {
     root.draw(&Rectangle::new(
         [
             (p.x_px.start - 1, p.y_px.start - 1),
@@ -332,7 +333,7 @@ fn stance_panel(
     let spec = AxesSpec {
         x,
         y: (0.0, rows),
-        time_label: true,
+        x_desc: Some("Time [s]"),
         y_desc: None,
         y_ticks: 0,
     };
@@ -556,7 +557,7 @@ fn draw_velocity_tracking(
             let spec = AxesSpec {
                 x: (0.0, t_end),
                 y: value_range(cmd.iter().chain(&meas).copied()),
-                time_label: k == names.len() - 1,
+                x_desc: (k == names.len() - 1).then_some("Time [s]"),
                 y_desc: Some(name),
                 y_ticks: 8,
             };

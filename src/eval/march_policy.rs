@@ -49,10 +49,10 @@ fn lift_directions(robot: &Robot) -> Result<Vec<Vec<(usize, f64)>>, MjError> {
     let mut data = Data::new(model);
     let base = [0.0, 0.0, robot.spawn_height];
     robot.place_at(&mut data, base);
-    let height = |data: &Data, site: usize| data.site_xpos()[site][2];
+    let height = |data: &Data, foot: usize| robot.foot_position(data, foot)[2];
     let eps = 1e-4;
     let mut out = Vec::new();
-    for (foot, &site) in robot.foot_sites.iter().enumerate() {
+    for foot in 0..robot.feet.len() {
         let foot_body = robot.foot_bodies[foot];
         let in_leg = |joint_body: usize| {
             let mut b = foot_body;
@@ -66,7 +66,7 @@ fn lift_directions(robot: &Robot) -> Result<Vec<Vec<(usize, f64)>>, MjError> {
                 b = parent[b] as usize;
             }
         };
-        let z0 = height(&data, site);
+        let z0 = height(&data, foot);
         let mut grad = Vec::new();
         for (j, slot) in robot.joints.iter().enumerate() {
             if !in_leg(jnt_body[slot.id] as usize) {
@@ -75,7 +75,7 @@ fn lift_directions(robot: &Robot) -> Result<Vec<Vec<(usize, f64)>>, MjError> {
             let q0 = data.qpos()[slot.qpos_adr];
             data.qpos_mut()[slot.qpos_adr] = q0 + eps;
             data.forward(model)?;
-            let dz = (height(&data, site) - z0) / eps;
+            let dz = (height(&data, foot) - z0) / eps;
             data.qpos_mut()[slot.qpos_adr] = q0;
             data.forward(model)?;
             grad.push((j, dz));
@@ -136,14 +136,13 @@ mod tests {
         // The lift direction really raises the foot by about the asked height.
         let mut data = Data::new(&robot.model);
         robot.place_at(&mut data, [0.0, 0.0, robot.spawn_height]);
-        let site = robot.foot_sites[0];
-        let z0 = data.site_xpos()[site][2];
+        let z0 = robot.foot_position(&data, 0)[2];
         for &(j, per_metre) in &p.lift_dirs[0] {
             let slot = robot.joints[j];
             data.qpos_mut()[slot.qpos_adr] += 0.01 * per_metre * robot.config.action_scale;
         }
         data.forward(&robot.model).unwrap();
-        let dz = data.site_xpos()[site][2] - z0;
+        let dz = robot.foot_position(&data, 0)[2] - z0;
         assert!((dz - 0.01).abs() < 1e-3, "dz {dz}");
     }
 }

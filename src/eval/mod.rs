@@ -10,6 +10,7 @@ mod figures;
 pub mod gait;
 mod gait_eval;
 mod heatmap;
+mod level_curves;
 mod march_policy;
 mod measure;
 mod play;
@@ -27,6 +28,9 @@ pub use figures::{gait_diagram_png, velocity_tracking_png};
 pub use gait::{GaitMetrics, gait_metrics};
 pub use gait_eval::{EvalCommand, GaitEvalConfig, GaitReport, GaitTrace, SegmentReport, eval_gait};
 pub use heatmap::{success_colour, success_heatmap_png};
+pub use level_curves::{
+    LEVEL_PREFIX, LevelCurves, LevelCurvesError, level_curves_png, read_level_curves,
+};
 pub use march_policy::MarchPolicy;
 pub use measure::{default_contact_threshold, foot_contacts, measured_velocity};
 pub use play::{PlayConfig, PlaySummary, play, rollout_frame};

@@ -156,11 +156,9 @@ fn nominal_feet(robot: &Robot) -> (Vec<[f64; 2]>, f64) {
     // High above any terrain: relative foot positions do not depend on height, and a robot
     // placed into raised ground would make MuJoCo collect a pile of contacts.
     robot.place_at(&mut data, [0.0, 0.0, 100.0]);
-    let feet = robot
-        .foot_sites
-        .iter()
-        .map(|&s| {
-            let p = data.site_xpos()[s];
+    let feet = (0..robot.feet.len())
+        .map(|i| {
+            let p = robot.foot_position(&data, i);
             [p[0], p[1]]
         })
         .collect();

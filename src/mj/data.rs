@@ -498,6 +498,7 @@ data_arrays! {
     ctrl: ctrl[nu] as f64;
     qfrc_applied: qfrc_applied[nv] as f64;
     qfrc_actuator: qfrc_actuator[nv] as f64;
+    actuator_force: actuator_force[nu] as f64;
     xfrc_applied: xfrc_applied[nbody] as [f64; 6];
     xpos: xpos[nbody] as [f64; 3];
     xquat: xquat[nbody] as [f64; 4];

@@ -10,6 +10,7 @@ mod fatal_guard;
 mod hfield_prefilter;
 mod model;
 mod profile;
+mod spec;
 #[allow(
     non_upper_case_globals,
     non_camel_case_types,
@@ -25,7 +26,9 @@ mod version;
 pub use data::{Contact, Data, StateSpec, Warning};
 pub use error::MjError;
 pub use hfield_prefilter::{hfield_pair_is_clear, hfield_prefilter_enabled, set_hfield_prefilter};
-pub use model::{Hfield, JointKind, Model, ObjKind, global_warning_count};
+pub use model::{
+    Actuator, ActuatorBias, ActuatorDyn, ActuatorGain, ActuatorTrn, GeomKind, Hfield, JointKind, Model, ObjKind, global_warning_count};
 pub use profile::{Stage, enable_timers};
+pub use spec::{HfieldShape, Spec, WorldGeom};
 pub use terrain_collider::TerrainCollider;
 pub use version::{HEADER_VERSION, check_version, linked_version, linked_version_string};

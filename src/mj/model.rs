@@ -16,6 +16,7 @@ pub enum ObjKind {
     Site,
     Actuator,
     Hfield,
+    Key,
 }
 
 impl ObjKind {
@@ -27,6 +28,7 @@ impl ObjKind {
             ObjKind::Site => sys::mjtObj_mjOBJ_SITE,
             ObjKind::Actuator => sys::mjtObj_mjOBJ_ACTUATOR,
             ObjKind::Hfield => sys::mjtObj_mjOBJ_HFIELD,
+            ObjKind::Key => sys::mjtObj_mjOBJ_KEY,
         }
     }
 
@@ -39,6 +41,7 @@ impl ObjKind {
             ObjKind::Site => "site",
             ObjKind::Actuator => "actuator",
             ObjKind::Hfield => "hfield",
+            ObjKind::Key => "key",
         }
     }
 }
@@ -50,6 +53,94 @@ pub enum JointKind {
     Ball,
     Slide,
     Hinge,
+}
+
+/// Geom shapes, as MuJoCo numbers them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeomKind {
+    Plane,
+    Hfield,
+    Sphere,
+    Capsule,
+    Ellipsoid,
+    Cylinder,
+    Box,
+    Mesh,
+    Other,
+}
+
+impl GeomKind {
+    /// The shape's MJCF name, for messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            GeomKind::Plane => "plane",
+            GeomKind::Hfield => "hfield",
+            GeomKind::Sphere => "sphere",
+            GeomKind::Capsule => "capsule",
+            GeomKind::Ellipsoid => "ellipsoid",
+            GeomKind::Cylinder => "cylinder",
+            GeomKind::Box => "box",
+            GeomKind::Mesh => "mesh",
+            GeomKind::Other => "other",
+        }
+    }
+}
+
+/// How an actuator reaches its target ([`Model::actuator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorTrn {
+    Joint,
+    JointInParent,
+    Tendon,
+    Site,
+    Other,
+}
+
+/// An actuator's activation dynamics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorDyn {
+    None,
+    Integrator,
+    Filter,
+    Muscle,
+    Other,
+}
+
+/// An actuator's gain type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorGain {
+    Fixed,
+    Affine,
+    Muscle,
+    Other,
+}
+
+/// An actuator's bias type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActuatorBias {
+    None,
+    Affine,
+    Muscle,
+    Other,
+}
+
+/// One actuator of a compiled model: force = gain(prm) * ctrl + bias(prm), times `gear` at
+/// the joint; `gainprm` and `biasprm` keep their first three values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    pub trn: ActuatorTrn,
+    /// The joint (tendon, site) it drives.
+    pub target: usize,
+    pub dynamics: ActuatorDyn,
+    pub activations: usize,
+    pub gain: ActuatorGain,
+    pub gainprm: [f64; 3],
+    pub bias: ActuatorBias,
+    pub biasprm: [f64; 3],
+    /// First gear component (the joint-space scale for a joint transmission).
+    pub gear: f64,
+    pub ctrlrange: Option<[f64; 2]>,
+    pub forcerange: Option<[f64; 2]>,
 }
 
 /// One heightfield's shape and data; conventions: docs/terrain.md, "The MuJoCo heightfield".
@@ -102,6 +193,8 @@ pub struct Model {
     ptr: NonNull<sys::mjModel>,
     source: PathBuf,
     terrain_collider: TerrainCollider,
+    /// The MJCF's `<size memory>` when it set one (known for models compiled from a spec).
+    declared_arena: Option<usize>,
 }
 
 // SAFETY: an mjModel is a plain heap block owned by this value; MuJoCo keeps no thread-local
@@ -128,6 +221,7 @@ impl Clone for Model {
             ptr: NonNull::new(ptr).expect("mj_copyModel: out of memory"),
             source: self.source.clone(),
             terrain_collider: TerrainCollider::Mujoco,
+            declared_arena: self.declared_arena,
         };
         // A registry slot was found for the original; if none is left for the copy it runs
         // MuJoCo's collider, which the copy's terrain_collider() then says.
@@ -148,118 +242,35 @@ impl std::fmt::Debug for Model {
     }
 }
 
-const ERROR_LEN: usize = 1000;
 
 impl Model {
-    /// Loads and compiles an MJCF (or URDF) file. MuJoCo's own error text is returned with the
-    /// file name.
+    /// Loads and compiles an MJCF (or URDF) file through MuJoCo's spec API, so the model
+    /// remembers whether the file set `<size memory>`. MuJoCo's own error text is returned
+    /// with the file name.
     pub fn from_xml_path(path: impl AsRef<Path>) -> Result<Model, MjError> {
-        let path = path.as_ref();
-        super::check_version()?;
-        install_handlers();
-        if let Err(source) = std::fs::metadata(path) {
-            return Err(MjError::Io {
-                path: path.to_path_buf(),
-                source,
-            });
-        }
-        let c_path =
-            CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| MjError::Load {
-                path: path.to_path_buf(),
-                message: "path contains a NUL byte".into(),
-            })?;
-        let mut error = [0 as c_char; ERROR_LEN];
-        // SAFETY: c_path is NUL-terminated; error is a writable buffer of ERROR_LEN bytes and
-        // MuJoCo writes at most error_sz bytes including the terminator; vfs may be null.
-        let ptr = unsafe {
-            sys::mj_loadXML(
-                c_path.as_ptr(),
-                std::ptr::null(),
-                error.as_mut_ptr(),
-                ERROR_LEN as c_int,
-            )
-        };
-        Self::finish_load(ptr, &error, path.to_path_buf())
+        super::Spec::from_path(path)?.compile()
     }
 
     /// Compiles an MJCF document held in memory. `name` stands in for the file name in errors.
     /// Relative asset paths (none in gaitforge's primitive-geom robots) resolve against the
     /// current directory.
     pub fn from_xml_str(xml: &str, name: impl AsRef<Path>) -> Result<Model, MjError> {
-        let name = name.as_ref().to_path_buf();
-        super::check_version()?;
-        install_handlers();
-        const VFS_NAME: &CStr = c"gaitforge_model.xml";
-        let mut vfs = sys::mjVFS {
-            impl_: std::ptr::null_mut(),
-        };
-        // SAFETY: mj_defaultVFS initializes the struct we own; mj_deleteVFS below frees it.
-        unsafe { sys::mj_defaultVFS(&mut vfs) };
-        // SAFETY: the buffer pointer and length describe `xml`, which outlives the call; MuJoCo
-        // copies the bytes into the VFS.
-        let added = unsafe {
-            sys::mj_addBufferVFS(
-                &mut vfs,
-                VFS_NAME.as_ptr(),
-                xml.as_ptr().cast(),
-                xml.len() as c_int,
-            )
-        };
-        let mut error = [0 as c_char; ERROR_LEN];
-        let ptr = if added == 0 {
-            // SAFETY: as in from_xml_path, with a VFS that holds the file under VFS_NAME.
-            unsafe {
-                sys::mj_loadXML(
-                    VFS_NAME.as_ptr(),
-                    &vfs,
-                    error.as_mut_ptr(),
-                    ERROR_LEN as c_int,
-                )
-            }
-        } else {
-            std::ptr::null_mut()
-        };
-        // SAFETY: vfs was initialized by mj_defaultVFS and is not used after this.
-        unsafe { sys::mj_deleteVFS(&mut vfs) };
-        if added != 0 {
-            return Err(MjError::Load {
-                path: name,
-                message: format!("could not place the XML in MuJoCo's VFS (code {added})"),
-            });
-        }
-        Self::finish_load(ptr, &error, name)
+        super::Spec::from_xml_str(xml, name)?.compile()
     }
 
-    fn finish_load(
-        ptr: *mut sys::mjModel,
-        error: &[c_char; ERROR_LEN],
-        path: PathBuf,
-    ) -> Result<Model, MjError> {
-        let message = || {
-            let bytes: Vec<u8> = error
-                .iter()
-                .take_while(|&&c| c != 0)
-                .map(|&c| c as u8)
-                .collect();
-            String::from_utf8_lossy(&bytes).trim().to_string()
-        };
-        match NonNull::new(ptr) {
-            Some(ptr) => Ok(Model {
-                ptr,
-                source: path,
-                terrain_collider: TerrainCollider::Mujoco,
-            }),
-            None => {
-                let text = message();
-                Err(MjError::Load {
-                    path,
-                    message: if text.is_empty() {
-                        "unknown error".into()
-                    } else {
-                        text
-                    },
-                })
-            }
+    /// Wraps a model MuJoCo's compiler returned (see [`super::Spec::compile`]);
+    /// `declared_arena` is the spec's `<size memory>`.
+    pub(super) fn from_compiled(
+        ptr: NonNull<sys::mjModel>,
+        source: PathBuf,
+        declared_arena: Option<usize>,
+    ) -> Model {
+        install_handlers();
+        Model {
+            ptr,
+            source,
+            terrain_collider: TerrainCollider::Mujoco,
+            declared_arena,
         }
     }
 
@@ -345,6 +356,11 @@ impl Model {
         self.raw().narena.max(0) as usize
     }
 
+    /// The MJCF's own `<size memory>`, bytes, when it set one.
+    pub fn declared_arena_bytes(&self) -> Option<usize> {
+        self.declared_arena
+    }
+
     /// Sets the arena of data blocks made from now on (existing ones keep theirs). Rounded
     /// up to a multiple of 8 bytes, as MuJoCo's compiler does.
     pub fn set_arena_bytes(&mut self, bytes: usize) {
@@ -401,6 +417,25 @@ impl Model {
         }
     }
 
+    pub fn geom_kind(&self, geom: usize) -> GeomKind {
+        match self.geom_type()[geom] as u32 {
+            sys::mjtGeom_mjGEOM_PLANE => GeomKind::Plane,
+            sys::mjtGeom_mjGEOM_HFIELD => GeomKind::Hfield,
+            sys::mjtGeom_mjGEOM_SPHERE => GeomKind::Sphere,
+            sys::mjtGeom_mjGEOM_CAPSULE => GeomKind::Capsule,
+            sys::mjtGeom_mjGEOM_ELLIPSOID => GeomKind::Ellipsoid,
+            sys::mjtGeom_mjGEOM_CYLINDER => GeomKind::Cylinder,
+            sys::mjtGeom_mjGEOM_BOX => GeomKind::Box,
+            sys::mjtGeom_mjGEOM_MESH => GeomKind::Mesh,
+            _ => GeomKind::Other,
+        }
+    }
+
+    /// Whether the geom takes part in collisions at all (contype or conaffinity set).
+    pub fn geom_collides(&self, geom: usize) -> bool {
+        self.geom_contype()[geom] != 0 || self.geom_conaffinity()[geom] != 0
+    }
+
     /// The joint's limits, when it has them.
     pub fn joint_range(&self, joint: usize) -> Option<(f64, f64)> {
         let limited = self.jnt_limited()[joint];
@@ -415,6 +450,96 @@ impl Model {
         assert!(key < m.nkey as usize, "keyframe {key} out of range");
         // SAFETY: key_qpos holds nkey * nq values; key < nkey was checked above.
         unsafe { std::slice::from_raw_parts(m.key_qpos.add(key * nq), nq) }
+    }
+
+    /// The ctrl of keyframe `key`.
+    pub fn key_ctrl(&self, key: usize) -> &[f64] {
+        let nu = self.nu();
+        let m = self.raw();
+        assert!(key < m.nkey as usize, "keyframe {key} out of range");
+        // SAFETY: key_ctrl holds nkey * nu values; key < nkey was checked above.
+        unsafe { std::slice::from_raw_parts(m.key_ctrl.add(key * nu), nu) }
+    }
+
+    /// Actuator `id` as MuJoCo's compiler left it: transmission, dynamics, gain and bias.
+    pub fn actuator(&self, id: usize) -> Actuator {
+        let prm = |a: &[f64]| {
+            let mut out = [0.0; 3];
+            out.copy_from_slice(&a[10 * id..10 * id + 3]);
+            out
+        };
+        let trn = match self.actuator_trntype()[id] as u32 {
+            sys::mjtTrn_mjTRN_JOINT => ActuatorTrn::Joint,
+            sys::mjtTrn_mjTRN_JOINTINPARENT => ActuatorTrn::JointInParent,
+            sys::mjtTrn_mjTRN_TENDON => ActuatorTrn::Tendon,
+            sys::mjtTrn_mjTRN_SITE => ActuatorTrn::Site,
+            _ => ActuatorTrn::Other,
+        };
+        let dynamics = match self.actuator_dyntype()[id] as u32 {
+            sys::mjtDyn_mjDYN_NONE => ActuatorDyn::None,
+            sys::mjtDyn_mjDYN_INTEGRATOR => ActuatorDyn::Integrator,
+            sys::mjtDyn_mjDYN_FILTER | sys::mjtDyn_mjDYN_FILTEREXACT => ActuatorDyn::Filter,
+            sys::mjtDyn_mjDYN_MUSCLE => ActuatorDyn::Muscle,
+            _ => ActuatorDyn::Other,
+        };
+        let gain = match self.actuator_gaintype()[id] as u32 {
+            sys::mjtGain_mjGAIN_FIXED => ActuatorGain::Fixed,
+            sys::mjtGain_mjGAIN_AFFINE => ActuatorGain::Affine,
+            sys::mjtGain_mjGAIN_MUSCLE => ActuatorGain::Muscle,
+            _ => ActuatorGain::Other,
+        };
+        let bias = match self.actuator_biastype()[id] as u32 {
+            sys::mjtBias_mjBIAS_NONE => ActuatorBias::None,
+            sys::mjtBias_mjBIAS_AFFINE => ActuatorBias::Affine,
+            sys::mjtBias_mjBIAS_MUSCLE => ActuatorBias::Muscle,
+            _ => ActuatorBias::Other,
+        };
+        let range = |a: &[f64]| [a[2 * id], a[2 * id + 1]];
+        Actuator {
+            trn,
+            target: self.actuator_trnid()[2 * id] as usize,
+            dynamics,
+            activations: self.actuator_actnum()[id].max(0) as usize,
+            gain,
+            gainprm: prm(self.actuator_gainprm()),
+            bias,
+            biasprm: prm(self.actuator_biasprm()),
+            gear: self.actuator_gear()[6 * id],
+            ctrlrange: self.actuator_ctrllimited()[id].then(|| range(self.actuator_ctrlrange())),
+            forcerange: self.actuator_forcelimited()[id]
+                .then(|| range(self.actuator_forcerange())),
+        }
+    }
+
+    /// Makes actuator `id` a plain torque motor on its joint: force = ctrl, clamped to
+    /// [-limit, limit], through a unit gear, with no bias and no force clamp of its own.
+    /// Refused (false) for an actuator with activation state, whose memory layout the
+    /// compiler sized.
+    pub fn set_actuator_torque_motor(&mut self, id: usize, limit: f64) -> bool {
+        if id >= self.nu() || self.actuator_actnum()[id] != 0 {
+            return false;
+        }
+        let m = self.raw_mut();
+        // SAFETY: id < nu was checked; each array is allocated by MuJoCo with nu rows of the
+        // stride used here (mjNGAIN, mjNBIAS, 6 for gear, 2 for ranges). The types written are
+        // valid enum values; with no activation (actnum 0) no array sizes depend on them.
+        unsafe {
+            *m.actuator_gaintype.add(id) = sys::mjtGain_mjGAIN_FIXED as c_int;
+            *m.actuator_biastype.add(id) = sys::mjtBias_mjBIAS_NONE as c_int;
+            *m.actuator_dyntype.add(id) = sys::mjtDyn_mjDYN_NONE as c_int;
+            let gain = std::slice::from_raw_parts_mut(m.actuator_gainprm.add(10 * id), 10);
+            gain.fill(0.0);
+            gain[0] = 1.0;
+            std::slice::from_raw_parts_mut(m.actuator_biasprm.add(10 * id), 10).fill(0.0);
+            let gear = std::slice::from_raw_parts_mut(m.actuator_gear.add(6 * id), 6);
+            gear.fill(0.0);
+            gear[0] = 1.0;
+            *m.actuator_ctrllimited.add(id) = true;
+            let ctrl = std::slice::from_raw_parts_mut(m.actuator_ctrlrange.add(2 * id), 2);
+            ctrl.copy_from_slice(&[-limit, limit]);
+            *m.actuator_forcelimited.add(id) = false;
+        }
+        true
     }
 
     /// Recomputes the constants MuJoCo derives from masses and geometry at compile time
@@ -514,10 +639,27 @@ model_arrays! {
     geom_size: geom_size[f64; ngeom * 3];
     geom_pos: geom_pos[f64; ngeom * 3];
     geom_margin: geom_margin[f64; ngeom * 1];
+    geom_rbound: geom_rbound[f64; ngeom * 1];
+    geom_contype: geom_contype[c_int; ngeom * 1];
+    geom_conaffinity: geom_conaffinity[c_int; ngeom * 1];
     geom_friction: geom_friction[f64; ngeom * 3];
     site_bodyid: site_bodyid[c_int; nsite * 1];
+    site_pos: site_pos[f64; nsite * 3];
     actuator_trnid: actuator_trnid[c_int; nu * 2];
+    actuator_trntype: actuator_trntype[c_int; nu * 1];
+    actuator_dyntype: actuator_dyntype[c_int; nu * 1];
+    actuator_gaintype: actuator_gaintype[c_int; nu * 1];
+    actuator_biastype: actuator_biastype[c_int; nu * 1];
+    actuator_actnum: actuator_actnum[c_int; nu * 1];
+    actuator_gainprm: actuator_gainprm[f64; nu * 10];
+    actuator_biasprm: actuator_biasprm[f64; nu * 10];
+    actuator_gear: actuator_gear[f64; nu * 6];
+    actuator_ctrllimited: actuator_ctrllimited[bool; nu * 1];
     actuator_ctrlrange: actuator_ctrlrange[f64; nu * 2];
+    actuator_forcelimited: actuator_forcelimited[bool; nu * 1];
+    actuator_forcerange: actuator_forcerange[f64; nu * 2];
+    jnt_actfrclimited: jnt_actfrclimited[bool; njnt * 1];
+    jnt_actfrcrange: jnt_actfrcrange[f64; njnt * 2];
     hfield_size: hfield_size[f64; nhfield * 4];
     hfield_nrow: hfield_nrow[c_int; nhfield * 1];
     hfield_ncol: hfield_ncol[c_int; nhfield * 1];

@@ -2,7 +2,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{RobotError, TerrainContacts};
+use super::{Actuation, RobotError, TerrainContacts};
 
 /// A robot description: which MJCF, which joints the policy drives and in what order, its feet,
 /// nominal pose, PD gains and gait. One TOML per robot in `configs/robots/`; any MJCF plus such
@@ -20,12 +20,24 @@ pub struct RobotConfig {
     pub base_body: String,
     /// Actuated joints in policy action order.
     pub joints: Vec<String>,
-    /// Motor actuators driving `joints`, same order.
+    /// Actuators driving `joints`, same order; empty = each joint's own (the one actuator
+    /// whose transmission is that joint).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub actuators: Vec<String>,
-    /// Foot geoms (spheres), in the order the gait and the observations use.
+    /// How joint targets become forces: `torque` (servos rebuilt as torque motors, the PD law
+    /// computes torques) or `servo` (the model's own position servos get the targets).
+    #[serde(default)]
+    pub actuation: Actuation,
+    /// Feet in the order the gait and the observations use: each a geom, a site or a body.
     pub feet: Vec<String>,
-    /// Sites at the foot centres, same order as `feet`.
+    /// Sites whose positions stand for the feet, same order as `feet`; empty = each foot's
+    /// own point (its site, or its geom's centre).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub foot_sites: Vec<String>,
+    /// Contact radius of a foot that is not a sphere or capsule, m; absent = its geom's
+    /// bounding sphere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foot_radius: Option<f64>,
     /// Nominal joint angles q0, rad, one per joint.
     pub nominal_pose: Vec<f64>,
     /// Base height the robot stands at on flat ground, m.
@@ -88,6 +100,14 @@ impl RobotConfig {
             .map_err(|e| RobotError::Invalid {
                 config: path.to_path_buf(),
                 key: "terrain_contacts.exact_arena",
+                reason: e.reason,
+            })?;
+        config
+            .terrain_contacts
+            .arena_setting()
+            .map_err(|e| RobotError::Invalid {
+                config: path.to_path_buf(),
+                key: "terrain_contacts.arena",
                 reason: e.reason,
             })?;
         Ok(config)

@@ -1,7 +1,9 @@
 use std::path::{Path, PathBuf};
 
+use super::actuation::{Actuation, Applied, apply};
+use super::feet::{Foot, FootPoint, resolve_foot};
 use super::{RobotConfig, RobotError};
-use crate::mj::{Data, JointKind, Model, ObjKind};
+use crate::mj::{ActuatorTrn, Data, JointKind, Model, ObjKind, Spec};
 
 /// One actuated joint, resolved to model indices.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,11 +31,16 @@ pub struct Robot {
     pub joints: Vec<JointSlot>,
     /// Actuator ids in action order.
     pub actuators: Vec<usize>,
-    /// Foot geom ids.
+    /// What the `actuation` key did to each actuator, action order.
+    pub actuation: Vec<Applied>,
+    /// Foot collision geom ids.
     pub feet: Vec<usize>,
     /// Bodies carrying the foot geoms.
     pub foot_bodies: Vec<usize>,
-    pub foot_sites: Vec<usize>,
+    /// Where each foot's position and velocity are read.
+    pub foot_points: Vec<FootPoint>,
+    /// Each foot as resolved (what its name matched, how its radius was found).
+    pub foot_details: Vec<Foot>,
     pub penalized_bodies: Vec<usize>,
     pub termination_bodies: Vec<usize>,
     /// Gait groups as indices into `feet`.
@@ -50,7 +57,7 @@ impl Robot {
         let config_path = config_path.as_ref();
         let config = RobotConfig::from_path(config_path)?;
         let mjcf_path = config.resolve_mjcf(config_path);
-        let model = Model::from_xml_path(&mjcf_path).map_err(|source| RobotError::Model {
+        let model = flat_scene(&mjcf_path).map_err(|source| RobotError::Model {
             config: config_path.to_path_buf(),
             source,
         })?;
@@ -70,10 +77,19 @@ impl Robot {
             model: &model,
         };
         let n = config.joints.len();
-        cx.same_len("actuators", config.actuators.len(), n)?;
+        if !config.actuators.is_empty() {
+            cx.same_len("actuators", config.actuators.len(), n)?;
+        }
         cx.same_len("nominal_pose", config.nominal_pose.len(), n)?;
         cx.same_len("torque_limits", config.torque_limits.len(), n)?;
-        cx.same_len("foot_sites", config.foot_sites.len(), config.feet.len())?;
+        if !config.foot_sites.is_empty() {
+            cx.same_len("foot_sites", config.foot_sites.len(), config.feet.len())?;
+        }
+        if let Some(r) = config.foot_radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(cx.invalid("foot_radius", format!("must be positive, got {r}")));
+        }
         if n == 0 {
             return Err(cx.invalid("joints", "lists no joints".into()));
         }
@@ -146,28 +162,73 @@ impl Robot {
         }
 
         let mut actuators = Vec::with_capacity(n);
-        for (i, name) in config.actuators.iter().enumerate() {
-            let id = cx.id("actuators", ObjKind::Actuator, name)?;
-            let driven = model.actuator_trnid()[2 * id] as usize;
-            if driven != joints[i].id {
-                return Err(cx.invalid(
-                    "actuators",
-                    format!(
-                        "actuator {name:?} drives joint {:?}, but position {i} of `joints` is {:?}",
-                        model.name(ObjKind::Joint, driven).unwrap_or("?"),
-                        config.joints[i]
-                    ),
-                ));
-            }
+        for (i, slot) in joints.iter().enumerate() {
+            let joint = &config.joints[i];
+            let id = match config.actuators.get(i) {
+                Some(name) => {
+                    let id = cx.id("actuators", ObjKind::Actuator, name)?;
+                    let a = model.actuator(id);
+                    if a.trn != ActuatorTrn::Joint || a.target != slot.id {
+                        return Err(cx.invalid(
+                            "actuators",
+                            format!(
+                                "actuator {name:?} does not drive joint {joint:?} (position {i} of `joints`)"
+                            ),
+                        ));
+                    }
+                    id
+                }
+                None => cx.joint_actuator(slot.id, joint)?,
+            };
             actuators.push(id);
         }
+        let mut model = model;
+        let mut actuation = Vec::with_capacity(n);
+        for (i, &id) in actuators.iter().enumerate() {
+            let applied = apply(&mut model, id, config.actuation, config.torque_limits[i])
+                .map_err(|reason| RobotError::Invalid {
+                    config: config_path.clone(),
+                    key: "actuation",
+                    reason: format!(
+                        "actuator {} of joint {:?} in {}: {reason}",
+                        model
+                            .name(ObjKind::Actuator, id)
+                            .map_or_else(|| format!("number {id}"), |n| format!("{n:?}")),
+                        config.joints[i],
+                        mjcf_path.display()
+                    ),
+                })?;
+            actuation.push(applied);
+        }
+        let cx = Resolver {
+            config_path: &config_path,
+            mjcf_path: &mjcf_path,
+            model: &model,
+        };
 
-        let feet = cx.ids("feet", ObjKind::Geom, &config.feet)?;
-        let foot_bodies = feet
-            .iter()
-            .map(|&g| model.geom_bodyid()[g] as usize)
-            .collect();
         let foot_sites = cx.ids("foot_sites", ObjKind::Site, &config.foot_sites)?;
+        let mut foot_details = Vec::with_capacity(config.feet.len());
+        for (i, name) in config.feet.iter().enumerate() {
+            let foot = resolve_foot(&model, name, foot_sites.get(i).copied(), config.foot_radius)
+                .map_err(|reason| RobotError::Invalid {
+                    config: config_path.clone(),
+                    key: "feet",
+                    reason: format!("{reason} ({})", mjcf_path.display()),
+                })?;
+            foot_details.push(foot);
+        }
+        let feet: Vec<usize> = foot_details.iter().map(|f| f.geom).collect();
+        let foot_bodies = foot_details.iter().map(|f| f.body).collect();
+        let foot_points = foot_details.iter().map(|f| f.point).collect();
+        if let Some(dup) = (1..feet.len()).find(|&i| feet[..i].contains(&feet[i])) {
+            return Err(cx.invalid(
+                "feet",
+                format!(
+                    "{:?} resolves to the same collision geom as an earlier foot",
+                    config.feet[dup]
+                ),
+            ));
+        }
         let penalized_bodies = cx.ids(
             "penalized_contact_bodies",
             ObjKind::Body,
@@ -206,10 +267,7 @@ impl Robot {
             return Err(cx.invalid("gait.offsets", format!("{o} is not in [0, 1)")));
         }
 
-        let foot_radii: Vec<f64> = feet
-            .iter()
-            .map(|&g| model.geom_size()[3 * g] + model.geom_margin()[g])
-            .collect();
+        let foot_radii: Vec<f64> = foot_details.iter().map(|f| f.radius).collect();
         let mut robot = Robot {
             root_qpos_adr: model.jnt_qposadr()[root_joint] as usize,
             root_dof_adr: model.jnt_dofadr()[root_joint] as usize,
@@ -220,9 +278,11 @@ impl Robot {
             base_body,
             joints,
             actuators,
+            actuation,
             feet,
             foot_bodies,
-            foot_sites,
+            foot_points,
+            foot_details,
             penalized_bodies,
             termination_bodies,
             gait_groups,
@@ -267,6 +327,41 @@ impl Robot {
         }
         // A fatal MuJoCo error leaves the block marked for reset; its next step reports it.
         let _ = data.forward(&self.model);
+    }
+
+    /// Foot `i`'s position (world), m, from the last forward pass.
+    pub fn foot_position(&self, data: &Data, i: usize) -> [f64; 3] {
+        let p = self.foot_points[i];
+        match p.kind {
+            ObjKind::Site => data.site_xpos()[p.id],
+            _ => data.geom_xpos()[p.id],
+        }
+    }
+
+    /// Foot `i`'s linear velocity (world), m/s.
+    pub fn foot_velocity(&self, data: &Data, i: usize) -> [f64; 3] {
+        let p = self.foot_points[i];
+        let v = data.object_velocity(&self.model, p.kind, p.id, false);
+        [v[3], v[4], v[5]]
+    }
+
+    /// Sets the simulation timestep; when it differs from the model's, returns the one-line
+    /// notice to print.
+    pub fn set_timestep(&mut self, dt: f64) -> Option<String> {
+        let old = self.model.timestep();
+        if old == dt {
+            return None;
+        }
+        self.model.set_timestep(dt);
+        Some(format!(
+            "{}: timestep {old} s replaced by the config's {dt} s (env.sim_dt)",
+            self.mjcf_path.display()
+        ))
+    }
+
+    /// Whether the policy's targets go to the model's own servos instead of the PD law.
+    pub fn drives_servos(&self) -> bool {
+        self.config.actuation == Actuation::Servo
     }
 
     /// Base position (world), m.
@@ -317,6 +412,39 @@ impl Resolver<'_> {
             })
     }
 
+    /// The one actuator whose transmission is `joint`.
+    fn joint_actuator(&self, joint: usize, name: &str) -> Result<usize, RobotError> {
+        let m = self.model;
+        let driving: Vec<usize> = (0..m.nu())
+            .filter(|&a| {
+                let act = m.actuator(a);
+                matches!(act.trn, ActuatorTrn::Joint) && act.target == joint
+            })
+            .collect();
+        match driving.as_slice() {
+            [one] => Ok(*one),
+            [] => Err(self.invalid(
+                "joints",
+                format!(
+                    "joint {name:?} has no actuator in {}: add one, or leave the joint out",
+                    self.mjcf_path.display()
+                ),
+            )),
+            several => Err(self.invalid(
+                "actuators",
+                format!(
+                    "joint {name:?} has {} actuators ({}): list the one to drive in `actuators`",
+                    several.len(),
+                    several
+                        .iter()
+                        .map(|&a| m.name(ObjKind::Actuator, a).unwrap_or("unnamed").to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )),
+        }
+    }
+
     fn ids(
         &self,
         key: &'static str,
@@ -325,4 +453,17 @@ impl Resolver<'_> {
     ) -> Result<Vec<usize>, RobotError> {
         names.iter().map(|n| self.id(key, kind, n)).collect()
     }
+}
+
+/// Name of the plane added to a scene that has none.
+pub const ADDED_FLOOR_NAME: &str = "floor";
+
+/// Compiles the robot's MJCF for flat ground: as written when it has a floor plane, with a
+/// plane at z = 0 added when it has none (a bare robot file would otherwise fall forever).
+pub fn flat_scene(mjcf: &Path) -> Result<Model, crate::mj::MjError> {
+    let mut spec = Spec::from_path(mjcf)?;
+    if !spec.world_geoms()?.iter().any(|g| g.is_plane) {
+        spec.add_floor_plane(ADDED_FLOOR_NAME)?;
+    }
+    spec.compile()
 }

@@ -16,6 +16,17 @@ pub struct TerrainContacts {
     /// Per-env arena when the exact collider is on, written as MuJoCo's `<size memory>`
     /// ("1536K", "1.5M", plain bytes); absent keeps the MJCF's own.
     pub exact_arena: Option<String>,
+    /// Per-env arena with either collider: a size as for `exact_arena`, or `auto` (measured by
+    /// a probe rollout on the env's ground). Absent: `exact_arena` with the exact collider,
+    /// else the MJCF's `<size memory>`, else `auto`.
+    pub arena: Option<String>,
+}
+
+/// The `arena` key read: a size, or the probe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ArenaSetting {
+    Bytes(usize),
+    Auto,
 }
 
 impl TerrainContacts {
@@ -25,6 +36,22 @@ impl TerrainContacts {
             .as_deref()
             .map(|text| {
                 parse_byte_size(text).map_err(|reason| InvalidValue::new("exact_arena", reason))
+            })
+            .transpose()
+    }
+
+    /// `arena` read (`None` when absent); the error names the key.
+    pub fn arena_setting(&self) -> Result<Option<ArenaSetting>, InvalidValue> {
+        self.arena
+            .as_deref()
+            .map(|text| {
+                if text.trim().eq_ignore_ascii_case("auto") {
+                    Ok(ArenaSetting::Auto)
+                } else {
+                    parse_byte_size(text)
+                        .map(ArenaSetting::Bytes)
+                        .map_err(|reason| InvalidValue::new("arena", format!("{reason}, or \"auto\"")))
+                }
             })
             .transpose()
     }
@@ -116,6 +143,7 @@ mod tests {
         let contacts = TerrainContacts {
             collider: TerrainCollider::Mujoco,
             exact_arena: Some("1536K".into()),
+            arena: None,
         };
         let mjcf =
             crate::shipped_files::shipped_path(std::path::Path::new("mjcf/hexapod.xml")).unwrap();

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::Subcommand;
 
 use super::gait::{self, GaitArgs};
+use super::levels::{self, LevelsArgs};
 use super::stairs::{self, StairsArgs};
 use super::terrain::{self, TerrainEvalArgs};
 
@@ -23,6 +24,9 @@ pub enum EvalCommand {
     /// Success per terrain type and level of a preset (default terrains/curriculum.toml):
     /// trials from every tile centre, a table and a heat map. The last line is a JSON object.
     Terrain(TerrainEvalArgs),
+    /// Terrain level against iteration from training runs' metrics.csv: per type for one run,
+    /// each run's mean for several; a table and a PNG. The last line is a JSON object.
+    Levels(LevelsArgs),
 }
 
 /// Runs an `eval` verb.
@@ -31,5 +35,6 @@ pub fn run(cmd: EvalCommand) -> anyhow::Result<ExitCode> {
         EvalCommand::Gait(args) => gait::run(args),
         EvalCommand::Stairs(args) => stairs::run(args),
         EvalCommand::Terrain(args) => terrain::run(args),
+        EvalCommand::Levels(args) => levels::run(args),
     }
 }

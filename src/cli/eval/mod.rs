@@ -2,6 +2,7 @@
 
 mod command;
 pub mod gait;
+pub mod levels;
 pub mod stairs;
 pub mod terrain;
 mod trial_env;
