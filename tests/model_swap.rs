@@ -9,9 +9,7 @@ use std::process::Command;
 use gaitforge::control::PdController;
 use gaitforge::env::{EnvConfig, VecEnv};
 use gaitforge::mj::{Data, ObjKind};
-use gaitforge::robot::{
-    ActuatorClass, Applied, ArenaSource, Robot, RobotConfig, draft_robot_toml,
-};
+use gaitforge::robot::{ActuatorClass, Applied, ArenaSource, Robot, RobotConfig, draft_robot_toml};
 
 fn assets() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/assets/swap")
@@ -41,10 +39,7 @@ fn bot_toml(mjcf: &Path, extra: &[(&str, &str)]) -> String {
         ("base_body".into(), "\"torso\"".into()),
         (
             "joints".into(),
-            format!(
-                "[{}]",
-                JOINTS.map(|j| format!("\"{j}\"")).join(", ")
-            ),
+            format!("[{}]", JOINTS.map(|j| format!("\"{j}\"")).join(", ")),
         ),
         (
             "feet".into(),
@@ -57,7 +52,10 @@ fn bot_toml(mjcf: &Path, extra: &[(&str, &str)]) -> String {
         ("base_height_target".into(), "0.265".into()),
         ("kp".into(), "40.0".into()),
         ("kd".into(), "1.0".into()),
-        ("torque_limits".into(), "[10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0]".into()),
+        (
+            "torque_limits".into(),
+            "[10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0]".into(),
+        ),
         ("action_scale".into(), "0.25".into()),
         ("termination_contact_bodies".into(), "[\"torso\"]".into()),
     ];
@@ -182,7 +180,10 @@ fn servo_actuation_drives_the_models_own_servos() {
     let e = Robot::load(write_robot(&mixed, None, &[("actuation", "\"servo\"")]))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("\"FL_hip\"") && e.contains("motor") && e.contains("bot.toml"), "{e}");
+    assert!(
+        e.contains("\"FL_hip\"") && e.contains("motor") && e.contains("bot.toml"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -195,7 +196,10 @@ fn unusable_actuators_are_refused_with_the_reason() {
     let e = Robot::load(write_robot(&dir, Some(&xml), &[]))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("\"FR_hip\"") && e.contains("velocity servo"), "{e}");
+    assert!(
+        e.contains("\"FR_hip\"") && e.contains("velocity servo"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -230,7 +234,9 @@ fn a_scene_that_includes_its_robot_from_a_subfolder_loads_on_terrain() {
         }
         other => panic!("expected a probe, got {other:?}"),
     }
-    assert!(env.bytes_per_env() < 2 << 20, "{} B", env.bytes_per_env());
+    // The env's own data block (the model pool's share depends on the env count: with two
+    // envs each carries half of 16 terrain copies).
+    assert!(env.data(0).bytes() < 1 << 20, "{} B", env.data(0).bytes());
 }
 
 #[test]
@@ -294,7 +300,10 @@ fn the_standing_test_passes_a_standing_robot_and_fails_a_fall() {
     let weak_toml = write_robot(
         &scratch("weak"),
         None,
-        &[("torque_limits", "[0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05]")],
+        &[(
+            "torque_limits",
+            "[0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05]",
+        )],
     );
     let mut weak = Robot::load(&weak_toml).unwrap();
     weak.set_timestep(0.005);
@@ -303,7 +312,13 @@ fn the_standing_test_passes_a_standing_robot_and_fails_a_fall() {
 
     // The binary exits non-zero and says why.
     let out = Command::new(env!("CARGO_BIN_EXE_gaitforge"))
-        .args(["robots", "--check", weak_toml.to_str().unwrap(), "--simulate", "2"])
+        .args([
+            "robots",
+            "--check",
+            weak_toml.to_str().unwrap(),
+            "--simulate",
+            "2",
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -334,7 +349,10 @@ fn bad_models_and_configs_are_refused_naming_the_file_and_the_element() {
     ))
     .unwrap_err()
     .to_string();
-    assert!(e.contains("bot.toml") && e.contains("\"nope\"") && e.contains("feet"), "{e}");
+    assert!(
+        e.contains("bot.toml") && e.contains("\"nope\"") && e.contains("feet"),
+        "{e}"
+    );
     // A keyframe of the wrong size.
     let dir = scratch("bad-key");
     let xml = bot_xml().replace(
@@ -344,7 +362,10 @@ fn bad_models_and_configs_are_refused_naming_the_file_and_the_element() {
     let e = Robot::load(write_robot(&dir, Some(&xml), &[]))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("bot.xml") && e.to_lowercase().contains("key"), "{e}");
+    assert!(
+        e.contains("bot.xml") && e.to_lowercase().contains("key"),
+        "{e}"
+    );
 }
 
 #[test]

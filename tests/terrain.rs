@@ -435,7 +435,10 @@ fn mujoco_scene_errors_are_clear() {
     let e = terrain_model(two, &g, Path::new("x.xml"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("x.xml") && e.contains("\"a\"") && e.contains("\"b\""), "{e}");
+    assert!(
+        e.contains("x.xml") && e.contains("\"a\"") && e.contains("\"b\""),
+        "{e}"
+    );
     let tilted = "<mujoco><worldbody><geom type=\"plane\" size=\"1 1 1\" euler=\"0.1 0 0\"/></worldbody></mujoco>";
     let e = terrain_model(tilted, &g, Path::new("x.xml"))
         .unwrap_err()

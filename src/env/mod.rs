@@ -15,8 +15,8 @@ mod vec_env;
 pub use collider_choice::ColliderChoice;
 pub use commands::{Command, wrap_angle};
 pub use config::{
-    CommandConfig, DEFAULT_SIM_DT, EnvConfig, GaitRewardConfig, ObsConfig, RandomizationConfig, RewardScales,
-    TerminationConfig,
+    CommandConfig, DEFAULT_SIM_DT, EnvConfig, GaitRewardConfig, ObsConfig, RandomizationConfig,
+    RewardScales, TerminationConfig,
 };
 pub use env_slot::{EpisodeEnd, EpisodeSummary, env_rng};
 pub use gait::{GaitClock, desired_contact};

@@ -167,9 +167,16 @@ pub(super) fn band<'b>(root: &Area<'b>, top: u32, h: u32) -> Area<'b> {
 }
 
 /// The chart for `spec` on `area`, room left for the axes' labels.
-pub(super) fn chart<'a, 'b>(area: &'a Area<'b>, spec: &AxesSpec<'_>) -> Result<Chart<'a, 'b>, DrawError> {
+pub(super) fn chart<'a, 'b>(
+    area: &'a Area<'b>,
+    spec: &AxesSpec<'_>,
+) -> Result<Chart<'a, 'b>, DrawError> {
     ChartBuilder::on(area)
-        .x_label_area_size(if spec.x_desc.is_some() { X_DESC_H } else { X_TICKS_H })
+        .x_label_area_size(if spec.x_desc.is_some() {
+            X_DESC_H
+        } else {
+            X_TICKS_H
+        })
         .y_label_area_size(LEFT - MARGIN_LEFT)
         .margin_left(MARGIN_LEFT)
         .margin_right(RIGHT)

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::{Color, LineSeries};
 
 use super::figures::{
-    AxesSpec, GROUP_COLOURS, INK, LEFT, LEGEND_H, LEGEND_SIZE, PAPER, WIDTH, X_DESC_H, band,
-    chart, draw_title, frame, mesh, pixels, title_height,
+    AxesSpec, GROUP_COLOURS, INK, LEFT, LEGEND_H, LEGEND_SIZE, PAPER, WIDTH, X_DESC_H, band, chart,
+    draw_title, frame, mesh, pixels, title_height,
 };
 use crate::plot::{LegendEntry, PlotError, Raster, Rgb, Swatch, draw_legend, rgb};
 
@@ -92,8 +92,10 @@ pub fn read_level_curves(run: &Path, label: &str) -> Result<LevelCurves, LevelCu
     }
     level_cols.sort_by_key(|(_, n)| n != "mean");
     let mut iterations = Vec::new();
-    let mut columns: Vec<(String, Vec<f64>)> =
-        level_cols.iter().map(|(_, n)| (n.clone(), Vec::new())).collect();
+    let mut columns: Vec<(String, Vec<f64>)> = level_cols
+        .iter()
+        .map(|(_, n)| (n.clone(), Vec::new()))
+        .collect();
     for (k, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -223,4 +225,50 @@ pub fn level_curves_png(
     })?;
     raster.write_png(path)?;
     Ok((raster.width() as usize, raster.height() as usize))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(name: &str, text: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("gaitforge-levels-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("metrics.csv"), text).unwrap();
+        dir
+    }
+
+    #[test]
+    fn reads_the_level_columns_mean_first() {
+        let dir = write(
+            "ok",
+            "iteration,level/slope,reward,level/mean,terrain_collider\n\
+             1,0.5,3.0,0.25,exact\n2,1.0,3.5,0.75,exact\n",
+        );
+        let c = read_level_curves(&dir, "run").unwrap();
+        assert_eq!(c.iterations, [1.0, 2.0]);
+        assert_eq!(c.columns[0].0, "mean");
+        assert_eq!(c.column("mean"), Some(&[0.25, 0.75][..]));
+        assert_eq!(c.column("slope"), Some(&[0.5, 1.0][..]));
+        assert_eq!(
+            c.last(),
+            [("mean".to_string(), 0.75), ("slope".to_string(), 1.0)]
+        );
+        // The figure draws (one run: every column; two runs: their means).
+        let png = dir.join("levels.png");
+        let (w, h) = level_curves_png(std::slice::from_ref(&c), "levels", &png).unwrap();
+        assert!(w > 0 && h > 0 && png.is_file());
+        level_curves_png(&[c.clone(), c], "two", &png).unwrap();
+    }
+
+    #[test]
+    fn refuses_a_run_without_levels_or_with_a_bad_cell() {
+        let dir = write("flat", "iteration,reward\n1,2.0\n");
+        let e = read_level_curves(&dir, "flat").unwrap_err().to_string();
+        assert!(e.contains("metrics.csv") && e.contains("level/"), "{e}");
+        let dir = write("bad", "iteration,level/mean\n1,x\n");
+        let e = read_level_curves(&dir, "bad").unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("level/mean"), "{e}");
+    }
 }

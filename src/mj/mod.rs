@@ -27,7 +27,9 @@ pub use data::{Contact, Data, StateSpec, Warning};
 pub use error::MjError;
 pub use hfield_prefilter::{hfield_pair_is_clear, hfield_prefilter_enabled, set_hfield_prefilter};
 pub use model::{
-    Actuator, ActuatorBias, ActuatorDyn, ActuatorGain, ActuatorTrn, GeomKind, Hfield, JointKind, Model, ObjKind, global_warning_count};
+    Actuator, ActuatorBias, ActuatorDyn, ActuatorGain, ActuatorTrn, GeomKind, Hfield, JointKind,
+    Model, ObjKind, global_warning_count,
+};
 pub use profile::{Stage, enable_timers};
 pub use spec::{HfieldShape, Spec, WorldGeom};
 pub use terrain_collider::TerrainCollider;

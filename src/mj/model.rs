@@ -242,7 +242,6 @@ impl std::fmt::Debug for Model {
     }
 }
 
-
 impl Model {
     /// Loads and compiles an MJCF (or URDF) file through MuJoCo's spec API, so the model
     /// remembers whether the file set `<size memory>`. MuJoCo's own error text is returned
@@ -319,6 +318,10 @@ impl Model {
     }
     pub fn nu(&self) -> usize {
         self.raw().nu as usize
+    }
+    /// Activation states (actuators with dynamics).
+    pub fn na(&self) -> usize {
+        self.raw().na as usize
     }
     pub fn nbody(&self) -> usize {
         self.raw().nbody as usize
@@ -506,8 +509,7 @@ impl Model {
             biasprm: prm(self.actuator_biasprm()),
             gear: self.actuator_gear()[6 * id],
             ctrlrange: self.actuator_ctrllimited()[id].then(|| range(self.actuator_ctrlrange())),
-            forcerange: self.actuator_forcelimited()[id]
-                .then(|| range(self.actuator_forcerange())),
+            forcerange: self.actuator_forcelimited()[id].then(|| range(self.actuator_forcerange())),
         }
     }
 

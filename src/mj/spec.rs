@@ -197,9 +197,10 @@ impl Spec {
     ) -> Result<(), MjError> {
         let c_name = self.c_string(name)?;
         let geom = match floor {
-            Some(index) => *self.world_geom_ptrs()?.get(index).ok_or_else(|| {
-                self.error(format!("the world body has no geom number {index}"))
-            })?,
+            Some(index) => *self
+                .world_geom_ptrs()?
+                .get(index)
+                .ok_or_else(|| self.error(format!("the world body has no geom number {index}")))?,
             None => {
                 let world = self.world()?;
                 // SAFETY: world is a body of this spec; a null default means the body's own.
@@ -227,11 +228,21 @@ impl Spec {
             c_int::try_from(shape.nrow).map_err(|_| self.error("too many rows".into()))?,
             c_int::try_from(shape.ncol).map_err(|_| self.error("too many columns".into()))?,
         );
+        let cells = shape
+            .nrow
+            .checked_mul(shape.ncol)
+            .and_then(|n| c_int::try_from(n).ok())
+            .ok_or_else(|| self.error("the heightfield has too many samples".into()))?;
+        // MuJoCo's compiler wants the samples given (its XML reader fills zeros itself); the
+        // real heights go into the compiled model afterwards.
+        let zeros = vec![0f32; cells as usize];
         // SAFETY: hfield and geom are elements of this spec, exclusively borrowed through
-        // &mut self; mjs_setString copies the NUL-terminated name into MuJoCo's string.
+        // &mut self; mjs_setString copies the NUL-terminated name into MuJoCo's string and
+        // mjs_setFloat copies `cells` floats from `zeros`, which holds exactly that many.
         unsafe {
             (*hfield).nrow = nrow;
             (*hfield).ncol = ncol;
+            sys::mjs_setFloat((*hfield).userdata, zeros.as_ptr(), cells);
             (*hfield).size = shape.size;
             (*geom).type_ = sys::mjtGeom_mjGEOM_HFIELD;
             (*geom).pos = pos;
@@ -267,22 +278,74 @@ impl Spec {
         self.raw_mut().option.timestep = dt;
     }
 
-    /// Compiles the spec. MuJoCo's compiler error is returned with the file name.
+    /// Lengths of each keyframe's qpos, qvel, act and ctrl as the MJCF wrote them (0 = not
+    /// given), with the keyframe's name.
+    fn keyframe_lengths(&self) -> Vec<(Option<String>, [usize; 4])> {
+        let mut out = Vec::new();
+        // SAFETY: the spec is valid; keys are walked with MuJoCo's own iterator.
+        let mut el = unsafe { sys::mjs_firstElement(self.ptr.as_ptr(), sys::mjtObj_mjOBJ_KEY) };
+        while !el.is_null() {
+            // SAFETY: el is a keyframe element of this spec.
+            let key = unsafe { sys::mjs_asKey(el) };
+            if !key.is_null() {
+                let len = |v: *mut sys::mjDoubleVec| {
+                    let mut n: c_int = 0;
+                    if !v.is_null() {
+                        // SAFETY: v is a vector owned by the key; MuJoCo writes its length.
+                        unsafe { sys::mjs_getDouble(v, &mut n) };
+                    }
+                    n.max(0) as usize
+                };
+                // SAFETY: key points to a keyframe of this spec, alive while &self is.
+                let k = unsafe { &*key };
+                out.push((
+                    element_name(k.element),
+                    [len(k.qpos), len(k.qvel), len(k.act), len(k.ctrl)],
+                ));
+            }
+            // SAFETY: el belongs to this spec, as mjs_nextElement requires.
+            el = unsafe { sys::mjs_nextElement(self.ptr.as_ptr(), el) };
+        }
+        out
+    }
+
+    /// Compiles the spec. MuJoCo's compiler error is returned with the file name; so is a
+    /// keyframe whose qpos, qvel, act or ctrl does not have the model's length (MuJoCo would
+    /// fill the rest silently).
     pub fn compile(self) -> Result<Model, MjError> {
+        let keys = self.keyframe_lengths();
         // SAFETY: the spec is valid; a null VFS means assets come from the file system.
         let ptr = unsafe { sys::mj_compile(self.ptr.as_ptr(), std::ptr::null()) };
         match NonNull::new(ptr) {
-            Some(ptr) => Ok(Model::from_compiled(
-                ptr,
-                self.source.clone(),
-                self.memory(),
-            )),
+            Some(ptr) => {
+                let model = Model::from_compiled(ptr, self.source.clone(), self.memory());
+                let want = [model.nq(), model.nv(), model.na(), model.nu()];
+                for (k, (name, got)) in keys.iter().enumerate() {
+                    for (i, field) in ["qpos", "qvel", "act", "ctrl"].iter().enumerate() {
+                        if got[i] != 0 && got[i] != want[i] {
+                            let label = name
+                                .as_ref()
+                                .map_or_else(|| format!("number {}", k + 1), |n| format!("{n:?}"));
+                            return Err(self.error(format!(
+                                "<key> {label}: {field} has {} values, the model has {}",
+                                got[i], want[i]
+                            )));
+                        }
+                    }
+                }
+                Ok(model)
+            }
             None => {
                 // SAFETY: the spec is valid; MuJoCo returns its last error text (or null).
                 let text = unsafe { sys::mjs_getError(self.ptr.as_ptr()) };
                 let message = (!text.is_null())
                     // SAFETY: a non-null error is a NUL-terminated string owned by the spec.
-                    .then(|| unsafe { CStr::from_ptr(text) }.to_string_lossy().trim().to_string())
+                    .then(|| {
+                        unsafe { CStr::from_ptr(text) }
+                            .to_string_lossy()
+                            .trim()
+                            .to_string()
+                    })
                     .filter(|t| !t.is_empty())
                     .unwrap_or_else(|| "unknown compiler error".into());
                 Err(self.error(message))
@@ -315,7 +378,9 @@ fn element_name(element: *mut sys::mjsElement) -> Option<String> {
         return None;
     }
     // SAFETY: text is NUL-terminated and lives while the element does.
-    let s = unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned();
+    let s = unsafe { CStr::from_ptr(text) }
+        .to_string_lossy()
+        .into_owned();
     (!s.is_empty()).then_some(s)
 }
 

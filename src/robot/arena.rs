@@ -125,13 +125,20 @@ impl Robot {
         for p in &points {
             for fall in [false, true] {
                 let mut data = Data::new(&model);
-                self.place_standing(&mut data, [p[0], p[1]], p[2]);
+                let mut base = [p[0], p[1], p[2] + self.spawn_height];
+                if fall {
+                    base[2] += 0.3;
+                }
+                self.place_at_in(&model, &mut data, base);
                 if fall {
                     let half = 30f64.to_radians();
-                    let q = data.qpos_mut();
                     let r = self.root_qpos_adr;
-                    q[r + 2] += 0.3;
-                    q[r + 3..r + 7].copy_from_slice(&[half.cos(), half.sin(), 0.0, 0.0]);
+                    data.qpos_mut()[r + 3..r + 7].copy_from_slice(&[
+                        half.cos(),
+                        half.sin(),
+                        0.0,
+                        0.0,
+                    ]);
                 }
                 for k in 0..steps {
                     let t = k as f64 * model.timestep();

@@ -78,8 +78,9 @@ pub fn resolve_foot(
             },
         )
     } else if let Ok(b) = model.id(ObjKind::Body, name) {
-        let g = distal_collision_geom(model, b)
-            .ok_or_else(|| format!("body {name:?} has no collision geom to touch the ground with"))?;
+        let g = distal_collision_geom(model, b).ok_or_else(|| {
+            format!("body {name:?} has no collision geom to touch the ground with")
+        })?;
         (
             ObjKind::Body,
             g,

@@ -71,7 +71,9 @@ pub fn draft_robot_toml(
         reason,
     };
     let mut guesses = Vec::new();
-    let name = name.map(str::to_string).unwrap_or_else(|| default_name(mjcf));
+    let name = name
+        .map(str::to_string)
+        .unwrap_or_else(|| default_name(mjcf));
 
     // The floating base: the body of the first free joint.
     let free = (0..model.njnt())
@@ -190,10 +192,15 @@ pub fn draft_robot_toml(
             .iter()
             .any(|g| (g.0 - kp).abs() > 1e-9 * kp || (g.1 - kv).abs() > 1e-9 * kv.max(1.0));
         if differ {
-            guesses.push("kp, kd: the servos' gains differ per joint; their mean is written".into());
+            guesses
+                .push("kp, kd: the servos' gains differ per joint; their mean is written".into());
         }
         if kv > 0.0 {
-            (kp, kv, "from the MJCF's position servos (kp, kv)".to_string())
+            (
+                kp,
+                kv,
+                "from the MJCF's position servos (kp, kv)".to_string(),
+            )
         } else {
             guesses.push(format!(
                 "kd: the servos have no kv; {GUESS_KD_PER_KP} x kp written"
@@ -208,7 +215,11 @@ pub fn draft_robot_toml(
         guesses.push(format!(
             "kp, kd: the model has torque motors, so no gains to read; {GUESS_KP} / {GUESS_KD} written"
         ));
-        (GUESS_KP, GUESS_KD, "GUESS (motors carry no gains)".to_string())
+        (
+            GUESS_KP,
+            GUESS_KD,
+            "GUESS (motors carry no gains)".to_string(),
+        )
     };
 
     // Legs: the distal bodies below the base whose chain holds at least two driven joints.
@@ -276,8 +287,11 @@ pub fn draft_robot_toml(
         .iter()
         .filter_map(|l| {
             let f = resolve_foot(&model, &l.foot, None, None).ok()?;
-            (!matches!(model.geom_kind(f.geom), GeomKind::Sphere | GeomKind::Capsule))
-                .then_some(l.foot.as_str())
+            (!matches!(
+                model.geom_kind(f.geom),
+                GeomKind::Sphere | GeomKind::Capsule
+            ))
+            .then_some(l.foot.as_str())
         })
         .collect();
     if !mesh_feet.is_empty() {
@@ -383,13 +397,7 @@ pub fn draft_robot_toml(
     };
 
     let q = |s: &str| toml::Value::String(s.to_string()).to_string();
-    let list = |items: &[String]| {
-        items
-            .iter()
-            .map(|s| q(s))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let list = |items: &[String]| items.iter().map(|s| q(s)).collect::<Vec<_>>().join(", ");
     let nums = |v: &[f64]| {
         v.iter()
             .map(|x| format_number(*x))
@@ -540,23 +548,14 @@ fn foot_name(model: &Model, body: usize) -> Option<String> {
         .filter(|&s| {
             model.site_bodyid()[s] as usize == body && model.name(ObjKind::Site, s).is_some()
         })
-        .max_by(|&a, &b| {
-            reach(&spos[3 * a..3 * a + 3]).total_cmp(&reach(&spos[3 * b..3 * b + 3]))
-        });
+        .max_by(|&a, &b| reach(&spos[3 * a..3 * a + 3]).total_cmp(&reach(&spos[3 * b..3 * b + 3])));
     if let Some(s) = site {
         return model.name(ObjKind::Site, s).map(str::to_string);
     }
     model.name(ObjKind::Body, body).map(str::to_string)
 }
 
-type Gait = (
-    String,
-    f64,
-    f64,
-    Vec<Vec<String>>,
-    Vec<f64>,
-    Option<String>,
-);
+type Gait = (String, f64, f64, Vec<Vec<String>>, Vec<f64>, Option<String>);
 
 /// Trot for four legs, tripod for six (both 2 Hz, duty 0.55, as the shipped robots), else
 /// one group per foot spread evenly over the cycle (marked a guess).
@@ -635,7 +634,11 @@ fn default_name(mjcf: &Path) -> String {
     let raw = if stem.starts_with("scene") {
         mjcf.canonicalize()
             .ok()
-            .and_then(|p| p.parent()?.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .and_then(|p| {
+                p.parent()?
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+            })
             .unwrap_or(stem)
     } else {
         stem

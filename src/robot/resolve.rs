@@ -211,10 +211,10 @@ impl Robot {
         for (i, name) in config.feet.iter().enumerate() {
             let foot = resolve_foot(&model, name, foot_sites.get(i).copied(), config.foot_radius)
                 .map_err(|reason| RobotError::Invalid {
-                    config: config_path.clone(),
-                    key: "feet",
-                    reason: format!("{reason} ({})", mjcf_path.display()),
-                })?;
+                config: config_path.clone(),
+                key: "feet",
+                reason: format!("{reason} ({})", mjcf_path.display()),
+            })?;
             foot_details.push(foot);
         }
         let feet: Vec<usize> = foot_details.iter().map(|f| f.geom).collect();
@@ -318,7 +318,13 @@ impl Robot {
 
     /// Nominal pose with the base at `base` (world), level, at rest.
     pub fn place_at(&self, data: &mut Data, base: [f64; 3]) {
-        data.reset(&self.model);
+        self.place_at_in(&self.model, data, base);
+    }
+
+    /// [`Robot::place_at`] with a copy of the robot's model (a randomized or resized one):
+    /// `data` must have been made for `model`.
+    pub fn place_at_in(&self, model: &Model, data: &mut Data, base: [f64; 3]) {
+        data.reset(model);
         let qpos = data.qpos_mut();
         let r = self.root_qpos_adr;
         qpos[r..r + 7].copy_from_slice(&[base[0], base[1], base[2], 1.0, 0.0, 0.0, 0.0]);
@@ -326,7 +332,7 @@ impl Robot {
             qpos[slot.qpos_adr] = *q0;
         }
         // A fatal MuJoCo error leaves the block marked for reset; its next step reports it.
-        let _ = data.forward(&self.model);
+        let _ = data.forward(model);
     }
 
     /// Foot `i`'s position (world), m, from the last forward pass.
@@ -437,7 +443,10 @@ impl Resolver<'_> {
                     several.len(),
                     several
                         .iter()
-                        .map(|&a| m.name(ObjKind::Actuator, a).unwrap_or("unnamed").to_string())
+                        .map(|&a| m
+                            .name(ObjKind::Actuator, a)
+                            .unwrap_or("unnamed")
+                            .to_string())
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),

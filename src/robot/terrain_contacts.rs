@@ -50,7 +50,9 @@ impl TerrainContacts {
                 } else {
                     parse_byte_size(text)
                         .map(ArenaSetting::Bytes)
-                        .map_err(|reason| InvalidValue::new("arena", format!("{reason}, or \"auto\"")))
+                        .map_err(|reason| {
+                            InvalidValue::new("arena", format!("{reason}, or \"auto\""))
+                        })
                 }
             })
             .transpose()

@@ -30,8 +30,9 @@ pub use grid::{HeightGrid, Tile, tile_seed};
 pub use ground::{FlatGround, GroundHeight};
 pub use kind::TerrainType;
 pub use mujoco::{
-    FLOOR_NAME, MIN_ELEVATION, Placement, TERRAIN_NAME, TerrainHandle, choose_floor, terrain_handle,
-    terrain_model, terrain_model_from_path, terrain_model_from_spec, terrain_scene, write_heights,
+    FLOOR_NAME, MIN_ELEVATION, Placement, TERRAIN_NAME, TerrainHandle, choose_floor,
+    terrain_handle, terrain_model, terrain_model_from_path, terrain_model_from_spec, terrain_scene,
+    write_heights,
 };
 pub use query::cell_height;
 pub use render::{PngOptions, render_png};

@@ -51,7 +51,10 @@ pub fn run(args: LevelsArgs) -> anyhow::Result<ExitCode> {
             d.parent().map(PathBuf::from).unwrap_or_default()
         }
     };
-    let png = args.out.clone().unwrap_or_else(|| first_dir.join("levels.png"));
+    let png = args
+        .out
+        .clone()
+        .unwrap_or_else(|| first_dir.join("levels.png"));
     let title = match runs.as_slice() {
         [one] => format!(
             "Terrain level per type: {}\nmean over the envs of each type, from metrics.csv",
