@@ -404,3 +404,18 @@ fn import_drafts_a_config_that_loads_and_stands() {
     let stand = robot.hold_stand(2.0).unwrap();
     assert!(stand.verdict().is_ok(), "{stand:?}");
 }
+
+#[test]
+fn visual_only_geoms_that_add_no_mass_are_left_out() {
+    // The torso's visual sphere adds volume mass until the torso states its inertia.
+    let plain = Robot::load(write_robot(&scratch("visual-kept"), None, &[])).unwrap();
+    let full = gaitforge::mj::Model::from_xml_path(assets().join("robot/bot.xml")).unwrap();
+    assert_eq!(plain.model.ngeom(), full.ngeom() + 1, "only the added floor differs");
+    let xml = bot_xml().replace(
+        "<geom name=\"torso\" type=\"box\" size=\"0.2 0.1 0.04\" mass=\"4\"/>",
+        "<inertial pos=\"0 0 0\" mass=\"4\" diaginertia=\"0.02 0.05 0.06\"/>\n      <geom name=\"torso\" type=\"box\" size=\"0.2 0.1 0.04\" mass=\"4\"/>",
+    );
+    let stripped = Robot::load(write_robot(&scratch("visual-gone"), Some(&xml), &[])).unwrap();
+    assert_eq!(stripped.model.ngeom(), plain.model.ngeom() - 1);
+    assert!((stripped.model.total_mass() - plain.model.total_mass()).abs() < 1e-12);
+}

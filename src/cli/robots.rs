@@ -9,11 +9,12 @@ use clap::Args;
 
 use super::args::ColliderArg;
 use crate::env::DEFAULT_SIM_DT;
+use crate::mj::Spec;
 use crate::mj::{Data, ObjKind};
 use crate::robot::{
     ActuatorClass, Applied, RadiusSource, Robot, builtin_robot_configs, draft_robot_toml,
 };
-use crate::terrain::{HeightGrid, TerrainConfig, terrain_model_from_path};
+use crate::terrain::{HeightGrid, TerrainConfig, terrain_model_from_spec};
 
 #[derive(Debug, Args)]
 pub struct RobotsArgs {
@@ -190,6 +191,12 @@ fn report(robot: &Robot, terrain: Option<&Path>) -> anyhow::Result<()> {
         "           timestep: MJCF {} s; training uses env.sim_dt ({DEFAULT_SIM_DT} s by default)",
         m.timestep()
     );
+    let (geoms, meshes) = Spec::from_path(&robot.mjcf_path)?.strip_visual_geoms()?;
+    if geoms + meshes > 0 {
+        println!(
+            "           visual only: {geoms} geom(s) and {meshes} mesh(es) left out of the simulated model"
+        );
+    }
     let mut sized = Robot::from_parts(
         robot.config.clone(),
         robot.config_path.clone(),
@@ -199,7 +206,7 @@ fn report(robot: &Robot, terrain: Option<&Path>) -> anyhow::Result<()> {
             Some(preset) => {
                 let cfg = TerrainConfig::from_path(preset)?;
                 let grid = HeightGrid::generate(&cfg, cfg.seed)?;
-                terrain_model_from_path(&robot.mjcf_path, &grid)?.0
+                terrain_model_from_spec(crate::robot::scene_spec(&robot.mjcf_path)?, &grid)?.0
             }
         },
     )?;

@@ -16,7 +16,7 @@ use crate::mj::Data;
 use crate::robot::{ArenaSize, Robot};
 use crate::terrain::{
     Curriculum, CurriculumState, FlatGround, GroundHeight, HeightGrid, HeightScan, ResetStats,
-    ScanConfig, TerrainConfig, terrain_model_from_path,
+    ScanConfig, TerrainConfig, terrain_model_from_spec,
 };
 
 /// The ground the envs walk on.
@@ -172,7 +172,13 @@ impl VecEnv {
             Some(preset) => {
                 let tcfg = TerrainConfig::from_path(preset)?;
                 let grid = HeightGrid::generate(&tcfg, tcfg.seed)?;
-                let (model, _handle) = terrain_model_from_path(&robot.mjcf_path, &grid)?;
+                let spec = crate::robot::scene_spec(&robot.mjcf_path).map_err(|source| {
+                    crate::robot::RobotError::Model {
+                        config: robot.config_path.clone(),
+                        source,
+                    }
+                })?;
+                let (model, _handle) = terrain_model_from_spec(spec, &grid)?;
                 let robot =
                     Robot::from_parts(robot.config, robot.config_path, robot.mjcf_path, model)?;
                 let curriculum = Curriculum::new(&tcfg.curriculum, &grid, cfg.num_envs, cfg.seed);

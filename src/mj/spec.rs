@@ -273,6 +273,75 @@ impl Spec {
         Ok(())
     }
 
+    /// Removes the geoms that collide with nothing and cannot add mass (a body with an
+    /// explicit `<inertial>`, the world body, or a geom outside the compiler's inertia group
+    /// range), then the meshes no remaining geom uses. Training renders nothing, and every
+    /// env's model copy would otherwise carry the visual meshes. Returns (geoms, meshes)
+    /// removed.
+    pub fn strip_visual_geoms(&mut self) -> Result<(usize, usize), MjError> {
+        let compiler = self.raw().compiler;
+        let from_geoms = compiler.inertiafromgeom;
+        let [g0, g1] = compiler.inertiagrouprange;
+        let world = self.world()?;
+        let mut doomed = Vec::new();
+        let mut kept_meshes = std::collections::HashSet::new();
+        // SAFETY: the spec is valid; geoms are walked with MuJoCo's own iterator.
+        let mut el = unsafe { sys::mjs_firstElement(self.ptr.as_ptr(), sys::mjtObj_mjOBJ_GEOM) };
+        while !el.is_null() {
+            // SAFETY: el is a geom element of this spec.
+            let geom = unsafe { sys::mjs_asGeom(el) };
+            if !geom.is_null() {
+                // SAFETY: geom is a geom of this spec, alive while &self is.
+                let g = unsafe { &*geom };
+                // SAFETY: el is an element of this spec; its parent is a body of it.
+                let body = unsafe { sys::mjs_getParent(el) };
+                let massless = body == world
+                    || from_geoms == sys::mjtInertiaFromGeom_mjINERTIAFROMGEOM_FALSE
+                    || g.group < g0
+                    || g.group > g1
+                    || (from_geoms == sys::mjtInertiaFromGeom_mjINERTIAFROMGEOM_AUTO
+                        // SAFETY: a non-null parent is a body of this spec.
+                        && !body.is_null()
+                        && unsafe { (*body).explicitinertial });
+                if g.contype == 0 && g.conaffinity == 0 && massless {
+                    doomed.push(el);
+                } else if g.type_ == sys::mjtGeom_mjGEOM_MESH {
+                    // SAFETY: meshname is the geom's own string.
+                    let text = unsafe { sys::mjs_getString(g.meshname) };
+                    if !text.is_null() {
+                        // SAFETY: a NUL-terminated string owned by the geom.
+                        kept_meshes.insert(
+                            unsafe { CStr::from_ptr(text) }
+                                .to_string_lossy()
+                                .into_owned(),
+                        );
+                    }
+                }
+            }
+            // SAFETY: el belongs to this spec, as mjs_nextElement requires.
+            el = unsafe { sys::mjs_nextElement(self.ptr.as_ptr(), el) };
+        }
+        let mut meshes = Vec::new();
+        // SAFETY: as above, for the mesh assets.
+        let mut el = unsafe { sys::mjs_firstElement(self.ptr.as_ptr(), sys::mjtObj_mjOBJ_MESH) };
+        while !el.is_null() {
+            if element_name(el).is_some_and(|n| !kept_meshes.contains(&n)) {
+                meshes.push(el);
+            }
+            // SAFETY: el belongs to this spec.
+            el = unsafe { sys::mjs_nextElement(self.ptr.as_ptr(), el) };
+        }
+        let counts = (doomed.len(), meshes.len());
+        for el in doomed.into_iter().chain(meshes) {
+            // SAFETY: each element was found in this spec above and is deleted once; deleting
+            // a geom or a mesh leaves the other collected elements valid.
+            if unsafe { sys::mjs_delete(self.ptr.as_ptr(), el) } != 0 {
+                return Err(self.error("MuJoCo could not remove a visual-only geom or mesh".into()));
+            }
+        }
+        Ok(counts)
+    }
+
     /// Sets the simulation timestep, s.
     pub fn set_timestep(&mut self, dt: f64) {
         self.raw_mut().option.timestep = dt;

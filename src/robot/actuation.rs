@@ -64,7 +64,7 @@ pub fn classify(a: &Actuator) -> Result<ActuatorClass, String> {
             let [b0, b1, b2] = a.biasprm;
             let servo = kp > 0.0 && b0 == 0.0 && (b1 + kp).abs() <= 1e-12 * kp.max(1.0);
             if servo {
-                Ok(ActuatorClass::PositionServo { kp, kv: -b2 })
+                Ok(ActuatorClass::PositionServo { kp, kv: 0.0 - b2 })
             } else if b1 == 0.0 && b2 < 0.0 {
                 Err("it is a velocity servo".into())
             } else {

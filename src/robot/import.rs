@@ -364,13 +364,45 @@ pub fn draft_robot_toml(
     })?;
     // Then the height it settles at: a standing test with the drafted gains, at the default
     // timestep, as `robots --simulate` runs it.
-    let mut probe = probe;
-    probe.set_timestep(crate::env::DEFAULT_SIM_DT);
     let rigid = probe.spawn_height;
-    let stand = probe.hold_stand(STAND_SECONDS)?;
-    let stood = stand.final_height.is_finite()
-        && stand.max_tilt_deg <= super::MAX_TILT_DEG
-        && stand.final_height > super::SINK_FRACTION * rigid;
+    let stands = |robot: &mut Robot| -> Result<(bool, super::StandResult), ImportError> {
+        robot.set_timestep(crate::env::DEFAULT_SIM_DT);
+        let stand = robot.hold_stand(STAND_SECONDS)?;
+        let ok = stand.final_height.is_finite()
+            && stand.max_tilt_deg <= super::MAX_TILT_DEG
+            && stand.final_height > super::SINK_FRACTION * rigid;
+        Ok((ok, stand))
+    };
+    let mut probe = probe;
+    let (mut stood, mut stand) = stands(&mut probe)?;
+    let mut actuation = super::Actuation::Torque;
+    // The PD law is explicit: a servo's damping that MuJoCo integrates implicitly can make it
+    // diverge at the training timestep. Then the model's own servos are the better draft.
+    if !stood && servo_gains.len() == joints.len() {
+        let servo_config = RobotConfig {
+            actuation: super::Actuation::Servo,
+            ..config.clone()
+        };
+        let mut servo = Robot::from_parts(
+            servo_config,
+            PathBuf::from(format!("{name}.toml (draft)")),
+            mjcf.to_path_buf(),
+            model.clone(),
+        )
+        .map_err(|source| ImportError::Draft {
+            path: mjcf.to_path_buf(),
+            source: Box::new(source),
+        })?;
+        let (servo_stood, servo_stand) = stands(&mut servo)?;
+        if servo_stood {
+            guesses.push(format!(
+                "actuation: as torque motors under the PD law the robot did not stand at dt {} s ({}); its own servos are driven instead (actuation = \"servo\")",
+                crate::env::DEFAULT_SIM_DT,
+                stand.verdict().err().unwrap_or_default()
+            ));
+            (stood, stand, actuation) = (true, servo_stand, super::Actuation::Servo);
+        }
+    }
     let (height, height_note) = if stood {
         (
             stand.final_height,
@@ -393,6 +425,7 @@ pub fn draft_robot_toml(
     let height = (height * 1000.0).round() / 1000.0;
     let config = RobotConfig {
         base_height_target: height,
+        actuation,
         ..config
     };
 
@@ -427,11 +460,26 @@ pub fn draft_robot_toml(
         "# Driven joints in the MJCF's actuator order (the policy's action order)."
     );
     let _ = writeln!(t, "joints = [{}]", list(&joint_names));
-    let _ = writeln!(
-        t,
-        "# Position servos become torque motors so that gaitforge's PD law holds (\"servo\" drives them instead)."
-    );
-    let _ = writeln!(t, "actuation = \"torque\"");
+    match actuation {
+        super::Actuation::Torque => {
+            let _ = writeln!(
+                t,
+                "# Position servos become torque motors so that gaitforge's PD law holds (\"servo\" drives them instead)."
+            );
+            let _ = writeln!(t, "actuation = \"torque\"");
+        }
+        super::Actuation::Servo => {
+            let _ = writeln!(
+                t,
+                "# GUESS: as torque motors the robot diverged at the training timestep (the PD law is explicit,"
+            );
+            let _ = writeln!(
+                t,
+                "# MuJoCo integrates a servo's damping implicitly), so its own servos get the joint targets."
+            );
+            let _ = writeln!(t, "actuation = \"servo\"");
+        }
+    }
     let _ = writeln!(
         t,
         "# Feet: the distal bodies' collision spheres, sites or bodies, in body order."

@@ -18,6 +18,6 @@ pub use config::{GaitConfig, RobotConfig};
 pub use error::RobotError;
 pub use feet::{Foot, FootPoint, RadiusSource, resolve_foot};
 pub use import::{Draft, ImportError, draft_robot_toml};
-pub use resolve::{ADDED_FLOOR_NAME, JointSlot, Robot, flat_scene};
+pub use resolve::{ADDED_FLOOR_NAME, JointSlot, Robot, flat_scene, scene_spec};
 pub use stand_test::{HEIGHT_TOLERANCE, MAX_TILT_DEG, SINK_FRACTION, StandResult};
 pub use terrain_contacts::{ArenaSetting, TerrainContacts, parse_byte_size};

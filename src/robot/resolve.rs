@@ -470,9 +470,17 @@ pub const ADDED_FLOOR_NAME: &str = "floor";
 /// Compiles the robot's MJCF for flat ground: as written when it has a floor plane, with a
 /// plane at z = 0 added when it has none (a bare robot file would otherwise fall forever).
 pub fn flat_scene(mjcf: &Path) -> Result<Model, crate::mj::MjError> {
-    let mut spec = Spec::from_path(mjcf)?;
+    let mut spec = scene_spec(mjcf)?;
     if !spec.world_geoms()?.iter().any(|g| g.is_plane) {
         spec.add_floor_plane(ADDED_FLOOR_NAME)?;
     }
     spec.compile()
+}
+
+/// The robot's MJCF parsed for simulation: visual-only geoms (and the meshes only they use)
+/// left out, since no env renders (docs/robots.md, "Memory").
+pub fn scene_spec(mjcf: &Path) -> Result<Spec, crate::mj::MjError> {
+    let mut spec = Spec::from_path(mjcf)?;
+    spec.strip_visual_geoms()?;
+    Ok(spec)
 }
