@@ -410,7 +410,11 @@ fn visual_only_geoms_that_add_no_mass_are_left_out() {
     // The torso's visual sphere adds volume mass until the torso states its inertia.
     let plain = Robot::load(write_robot(&scratch("visual-kept"), None, &[])).unwrap();
     let full = gaitforge::mj::Model::from_xml_path(assets().join("robot/bot.xml")).unwrap();
-    assert_eq!(plain.model.ngeom(), full.ngeom() + 1, "only the added floor differs");
+    assert_eq!(
+        plain.model.ngeom(),
+        full.ngeom() + 1,
+        "only the added floor differs"
+    );
     let xml = bot_xml().replace(
         "<geom name=\"torso\" type=\"box\" size=\"0.2 0.1 0.04\" mass=\"4\"/>",
         "<inertial pos=\"0 0 0\" mass=\"4\" diaginertia=\"0.02 0.05 0.06\"/>\n      <geom name=\"torso\" type=\"box\" size=\"0.2 0.1 0.04\" mass=\"4\"/>",

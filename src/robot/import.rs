@@ -485,6 +485,13 @@ pub fn draft_robot_toml(
         "# Feet: the distal bodies' collision spheres, sites or bodies, in body order."
     );
     let _ = writeln!(t, "feet = [{}]", list(&config.feet));
+    if !mesh_feet.is_empty() {
+        let _ = writeln!(
+            t,
+            "# GUESS: {} are not spheres; their geoms' bounding spheres give the contact radius (set foot_radius to override).",
+            mesh_feet.join(", ")
+        );
+    }
     match &key_label {
         Some(k) => {
             let _ = writeln!(t, "# From keyframe {k}.");
