@@ -352,16 +352,19 @@ pub fn draft_robot_toml(
     };
     // The draft is loaded once: that checks it, and gives the rigid-leg height (the nominal
     // pose's lowest foot on the ground).
-    let probe = Robot::from_parts(
-        config.clone(),
-        PathBuf::from(format!("{name}.toml (draft)")),
-        mjcf.to_path_buf(),
-        model.clone(),
-    )
-    .map_err(|source| ImportError::Draft {
-        path: mjcf.to_path_buf(),
-        source: Box::new(source),
-    })?;
+    let load_draft = |config: RobotConfig| {
+        Robot::from_parts(
+            config,
+            PathBuf::from(format!("{name}.toml (draft)")),
+            mjcf.to_path_buf(),
+            model.clone(),
+        )
+        .map_err(|source| ImportError::Draft {
+            path: mjcf.to_path_buf(),
+            source: Box::new(source),
+        })
+    };
+    let probe = load_draft(config.clone())?;
     // Then the height it settles at: a standing test with the drafted gains, at the default
     // timestep, as `robots --simulate` runs it.
     let rigid = probe.spawn_height;
@@ -379,19 +382,9 @@ pub fn draft_robot_toml(
     // The PD law is explicit: a servo's damping that MuJoCo integrates implicitly can make it
     // diverge at the training timestep. Then the model's own servos are the better draft.
     if !stood && servo_gains.len() == joints.len() {
-        let servo_config = RobotConfig {
+        let mut servo = load_draft(RobotConfig {
             actuation: super::Actuation::Servo,
             ..config.clone()
-        };
-        let mut servo = Robot::from_parts(
-            servo_config,
-            PathBuf::from(format!("{name}.toml (draft)")),
-            mjcf.to_path_buf(),
-            model.clone(),
-        )
-        .map_err(|source| ImportError::Draft {
-            path: mjcf.to_path_buf(),
-            source: Box::new(source),
         })?;
         let (servo_stood, servo_stand) = stands(&mut servo)?;
         if servo_stood {
