@@ -284,7 +284,7 @@ fn feet_may_be_geoms_sites_or_bodies() {
         let (a, b) = (by_geom.foot_position(&d1, i), by_site.foot_position(&d2, i));
         assert!((0..3).all(|k| (a[k] - b[k]).abs() < 1e-12), "{a:?} {b:?}");
     }
-    assert_eq!(by_site.foot_points[0].kind, ObjKind::Site);
+    assert_eq!(by_site.foot_details[0].point.kind, ObjKind::Site);
 }
 
 #[test]

@@ -13,6 +13,7 @@ use crate::mj::Spec;
 use crate::mj::{Data, ObjKind};
 use crate::robot::{
     ActuatorClass, Applied, RadiusSource, Robot, builtin_robot_configs, draft_robot_toml,
+    import_name,
 };
 use crate::terrain::{HeightGrid, TerrainConfig, terrain_model_from_spec};
 
@@ -197,21 +198,6 @@ fn report(robot: &Robot, terrain: Option<&Path>) -> anyhow::Result<()> {
             "           visual only: {geoms} geom(s) and {meshes} mesh(es) left out of the simulated model"
         );
     }
-    let mut sized = Robot::from_parts(
-        robot.config.clone(),
-        robot.config_path.clone(),
-        robot.mjcf_path.clone(),
-        match terrain {
-            None => m.clone(),
-            Some(preset) => {
-                let cfg = TerrainConfig::from_path(preset)?;
-                let grid = HeightGrid::generate(&cfg, cfg.seed)?;
-                terrain_model_from_spec(crate::robot::scene_spec(&robot.mjcf_path)?, &grid)?.0
-            }
-        },
-    )?;
-    sized.set_timestep(DEFAULT_SIM_DT);
-    sized.use_terrain_collider(sized.config.terrain_contacts.collider)?;
     let grid = match terrain {
         None => None,
         Some(preset) => {
@@ -219,6 +205,18 @@ fn report(robot: &Robot, terrain: Option<&Path>) -> anyhow::Result<()> {
             Some(HeightGrid::generate(&cfg, cfg.seed)?)
         }
     };
+    let model = match &grid {
+        None => m.clone(),
+        Some(grid) => terrain_model_from_spec(crate::robot::scene_spec(&robot.mjcf_path)?, grid)?.0,
+    };
+    let mut sized = Robot::from_parts(
+        robot.config.clone(),
+        robot.config_path.clone(),
+        robot.mjcf_path.clone(),
+        model,
+    )?;
+    sized.set_timestep(DEFAULT_SIM_DT);
+    sized.use_terrain_collider(sized.config.terrain_contacts.collider)?;
     let arena = sized.size_arena(grid.as_ref())?;
     let data = Data::new(&sized.model);
     println!(
@@ -234,11 +232,11 @@ fn import(args: &RobotsArgs, model: &Path) -> anyhow::Result<ExitCode> {
     let absolute = model
         .canonicalize()
         .with_context(|| format!("{}: cannot read the model", model.display()))?;
-    let first = draft_robot_toml(&absolute, &absolute, args.name.as_deref())?;
+    let name = import_name(&absolute, args.name.as_deref());
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}.toml", first.config.name)));
+        .unwrap_or_else(|| PathBuf::from(format!("{name}.toml")));
     anyhow::ensure!(
         args.force || !out.exists(),
         "{} exists: give --force to replace it, or another --out",
@@ -254,7 +252,7 @@ fn import(args: &RobotsArgs, model: &Path) -> anyhow::Result<ExitCode> {
         .ok()
         .and_then(|dir| relative_path(&dir, &absolute))
         .unwrap_or_else(|| absolute.clone());
-    let draft = draft_robot_toml(&absolute, &key, args.name.as_deref())?;
+    let draft = draft_robot_toml(&absolute, &key, Some(&name))?;
     crate::atomic_write::write_atomic(&out, draft.text.as_bytes())
         .with_context(|| format!("writing {}", out.display()))?;
     println!(

@@ -278,6 +278,8 @@ impl VecEnv {
             arena,
         };
         env.build_slots();
+        let whole = env.max_episode_steps() as f64;
+        env.episode_budget.fill(whole);
         Ok(env)
     }
 
@@ -450,7 +452,8 @@ impl VecEnv {
                 .for_each(|slot| slot.reset(&cx, origins[slot.index]))
         });
         self.tracking_sums.fill(0.0);
-        self.episode_budget.fill(0.0);
+        self.episode_budget
+            .fill(self.shared.max_episode_steps() as f64);
         self.observe_all();
     }
 
@@ -541,11 +544,7 @@ impl VecEnv {
                 }
             }
             let max_steps = self.shared.max_episode_steps() as f64;
-            // 0 = not set by a randomized start: the whole episode.
-            let budget = match self.episode_budget[i] {
-                b if b > 0.0 => b.min(max_steps),
-                _ => max_steps,
-            };
+            let budget = self.episode_budget[i];
             if let Some(curriculum) = &mut self.curriculum {
                 let base = self.slots[i].state.base_pos;
                 let o = self.origins[i];
@@ -637,7 +636,7 @@ impl VecEnv {
     pub fn reset_at(&mut self, i: usize, origin: [f64; 3], yaw: f64) {
         self.origins[i] = origin;
         self.tracking_sums[i] = 0.0;
-        self.episode_budget[i] = 0.0;
+        self.episode_budget[i] = self.shared.max_episode_steps() as f64;
         let cx = self.shared.context();
         // The reset first places the base at the origin's z and then lifts it onto its
         // lowest foot, so the final height does not depend on that z; starting above the

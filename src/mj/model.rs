@@ -455,15 +455,6 @@ impl Model {
         unsafe { std::slice::from_raw_parts(m.key_qpos.add(key * nq), nq) }
     }
 
-    /// The ctrl of keyframe `key`.
-    pub fn key_ctrl(&self, key: usize) -> &[f64] {
-        let nu = self.nu();
-        let m = self.raw();
-        assert!(key < m.nkey as usize, "keyframe {key} out of range");
-        // SAFETY: key_ctrl holds nkey * nu values; key < nkey was checked above.
-        unsafe { std::slice::from_raw_parts(m.key_ctrl.add(key * nu), nu) }
-    }
-
     /// Actuator `id` as MuJoCo's compiler left it: transmission, dynamics, gain and bias.
     pub fn actuator(&self, id: usize) -> Actuator {
         let prm = |a: &[f64]| {

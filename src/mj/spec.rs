@@ -123,11 +123,6 @@ impl Spec {
         unsafe { self.ptr.as_ref() }
     }
 
-    fn raw_mut(&mut self) -> &mut sys::mjSpec {
-        // SAFETY: &mut self gives exclusive access to the spec.
-        unsafe { self.ptr.as_mut() }
-    }
-
     /// The MJCF's `<size memory>` in bytes, `None` when it leaves the size to MuJoCo.
     pub fn memory(&self) -> Option<usize> {
         let m = self.raw().memory;
@@ -201,19 +196,7 @@ impl Spec {
                 .world_geom_ptrs()?
                 .get(index)
                 .ok_or_else(|| self.error(format!("the world body has no geom number {index}")))?,
-            None => {
-                let world = self.world()?;
-                // SAFETY: world is a body of this spec; a null default means the body's own.
-                let geom = unsafe { sys::mjs_addGeom(world, std::ptr::null()) };
-                if geom.is_null() {
-                    return Err(self.error("MuJoCo could not add a geom".into()));
-                }
-                // SAFETY: geom was just created in this spec; the name is NUL-terminated.
-                if unsafe { sys::mjs_setName((*geom).element, c_name.as_ptr()) } != 0 {
-                    return Err(self.error(format!("a geom named {name:?} exists already")));
-                }
-                geom
-            }
+            None => self.add_world_geom(name)?,
         };
         // SAFETY: the spec is valid and exclusively borrowed.
         let hfield = unsafe { sys::mjs_addHField(self.ptr.as_ptr()) };
@@ -253,6 +236,18 @@ impl Spec {
 
     /// Adds a flat plane named `name` at z = 0 to the world body (a scene without a floor).
     pub fn add_floor_plane(&mut self, name: &str) -> Result<(), MjError> {
+        let geom = self.add_world_geom(name)?;
+        // SAFETY: geom was just created in this spec and is exclusively ours.
+        unsafe {
+            (*geom).type_ = sys::mjtGeom_mjGEOM_PLANE;
+            (*geom).size = [0.0, 0.0, 0.05];
+            (*geom).pos = [0.0; 3];
+        }
+        Ok(())
+    }
+
+    /// A new geom named `name` in the world body, with the body's default class.
+    fn add_world_geom(&mut self, name: &str) -> Result<*mut sys::mjsGeom, MjError> {
         let c_name = self.c_string(name)?;
         let world = self.world()?;
         // SAFETY: world is a body of this spec; a null default means the body's own.
@@ -260,17 +255,11 @@ impl Spec {
         if geom.is_null() {
             return Err(self.error("MuJoCo could not add a geom".into()));
         }
-        // SAFETY: geom was just created in this spec and is exclusively ours; the name is
-        // NUL-terminated.
-        unsafe {
-            (*geom).type_ = sys::mjtGeom_mjGEOM_PLANE;
-            (*geom).size = [0.0, 0.0, 0.05];
-            (*geom).pos = [0.0; 3];
-            if sys::mjs_setName((*geom).element, c_name.as_ptr()) != 0 {
-                return Err(self.error(format!("a geom named {name:?} exists already")));
-            }
+        // SAFETY: geom was just created in this spec; the name is NUL-terminated.
+        if unsafe { sys::mjs_setName((*geom).element, c_name.as_ptr()) } != 0 {
+            return Err(self.error(format!("a geom named {name:?} exists already")));
         }
-        Ok(())
+        Ok(geom)
     }
 
     /// Removes the geoms that collide with nothing and cannot add mass (a body with an
@@ -340,11 +329,6 @@ impl Spec {
             }
         }
         Ok(counts)
-    }
-
-    /// Sets the simulation timestep, s.
-    pub fn set_timestep(&mut self, dt: f64) {
-        self.raw_mut().option.timestep = dt;
     }
 
     /// Lengths of each keyframe's qpos, qvel, act and ctrl as the MJCF wrote them (0 = not

@@ -3,12 +3,11 @@
 //! has to be guessed is marked `GUESS` in a comment, and the draft is checked by loading it
 //! (docs/robots.md, "Bringing your own robot").
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::actuation::{ActuatorClass, classify, model_torque_limit};
-use super::feet::resolve_foot;
+use super::feet::{RadiusSource, resolve_foot};
 use super::resolve::flat_scene;
 use super::{Robot, RobotConfig, RobotError};
 use crate::mj::{ActuatorTrn, Data, GeomKind, JointKind, Model, ObjKind};
@@ -55,6 +54,8 @@ struct Leg {
     foot_body: usize,
     /// Nominal-pose foot position (world, base at the origin).
     pos: [f64; 3],
+    /// Not a sphere or capsule: its geom's bounding sphere stands for it.
+    bounding_radius: bool,
 }
 
 /// Reads `mjcf` and drafts a robot TOML whose `mjcf` key is `mjcf_key` (the path as the
@@ -71,9 +72,7 @@ pub fn draft_robot_toml(
         reason,
     };
     let mut guesses = Vec::new();
-    let name = name
-        .map(str::to_string)
-        .unwrap_or_else(|| default_name(mjcf));
+    let name = import_name(mjcf, name);
 
     // The floating base: the body of the first free joint.
     let free = (0..model.njnt())
@@ -275,6 +274,7 @@ pub fn draft_robot_toml(
             foot,
             foot_body: f.body,
             pos,
+            bounding_radius: f.radius_source == RadiusSource::BoundingSphere,
         });
     }
     if legs.len() < 2 {
@@ -285,14 +285,8 @@ pub fn draft_robot_toml(
     }
     let mesh_feet: Vec<&str> = legs
         .iter()
-        .filter_map(|l| {
-            let f = resolve_foot(&model, &l.foot, None, None).ok()?;
-            (!matches!(
-                model.geom_kind(f.geom),
-                GeomKind::Sphere | GeomKind::Capsule
-            ))
-            .then_some(l.foot.as_str())
-        })
+        .filter(|l| l.bounding_radius)
+        .map(|l| l.foot.as_str())
         .collect();
     if !mesh_feet.is_empty() {
         guesses.push(format!(
@@ -640,22 +634,16 @@ fn gait_for(legs: &[Leg]) -> Gait {
             vec![0.0, 0.5],
             None,
         ),
-        (n, _) => {
-            let mut by_name = BTreeMap::new();
-            for i in 0..n {
-                by_name.insert(i, name(i));
-            }
-            (
-                "walk".into(),
-                1.0,
-                0.75,
-                by_name.into_values().map(|f| vec![f]).collect(),
-                (0..n).map(|i| i as f64 / n as f64).collect(),
-                Some(format!(
-                    "gait: no trot or tripod pattern for these {n} feet; one group per foot, offsets spread over the cycle"
-                )),
-            )
-        }
+        (n, _) => (
+            "walk".into(),
+            1.0,
+            0.75,
+            (0..n).map(|i| vec![name(i)]).collect(),
+            (0..n).map(|i| i as f64 / n as f64).collect(),
+            Some(format!(
+                "gait: no trot or tripod pattern for these {n} feet; one group per foot, offsets spread over the cycle"
+            )),
+        ),
     }
 }
 
@@ -672,6 +660,12 @@ fn format_number(x: f64) -> String {
     } else {
         format!("{text}.0")
     }
+}
+
+/// The robot's name in a draft: `name` when given, else the file's stem (its folder's name
+/// for a `scene*.xml`), in letters, digits, `_` and `-`.
+pub fn import_name(mjcf: &Path, name: Option<&str>) -> String {
+    name.map_or_else(|| default_name(mjcf), str::to_string)
 }
 
 fn default_name(mjcf: &Path) -> String {

@@ -17,7 +17,7 @@ pub use catalog::{ROBOT_CONFIG_DIR, builtin_robot_configs, find_robot_config, ro
 pub use config::{GaitConfig, RobotConfig};
 pub use error::RobotError;
 pub use feet::{Foot, FootPoint, RadiusSource, resolve_foot};
-pub use import::{Draft, ImportError, draft_robot_toml};
+pub use import::{Draft, ImportError, draft_robot_toml, import_name};
 pub use resolve::{ADDED_FLOOR_NAME, JointSlot, Robot, flat_scene, scene_spec};
 pub use stand_test::{HEIGHT_TOLERANCE, MAX_TILT_DEG, SINK_FRACTION, StandResult};
 pub use terrain_contacts::{ArenaSetting, TerrainContacts, parse_byte_size};

@@ -1,7 +1,7 @@
 use std::path::{Path, PathBuf};
 
 use super::actuation::{Actuation, Applied, apply};
-use super::feet::{Foot, FootPoint, resolve_foot};
+use super::feet::{Foot, resolve_foot};
 use super::{RobotConfig, RobotError};
 use crate::mj::{ActuatorTrn, Data, JointKind, Model, ObjKind, Spec};
 
@@ -37,9 +37,8 @@ pub struct Robot {
     pub feet: Vec<usize>,
     /// Bodies carrying the foot geoms.
     pub foot_bodies: Vec<usize>,
-    /// Where each foot's position and velocity are read.
-    pub foot_points: Vec<FootPoint>,
-    /// Each foot as resolved (what its name matched, how its radius was found).
+    /// Each foot as resolved: where its position and velocity are read, what its name
+    /// matched, how its radius was found.
     pub foot_details: Vec<Foot>,
     pub penalized_bodies: Vec<usize>,
     pub termination_bodies: Vec<usize>,
@@ -219,7 +218,6 @@ impl Robot {
         }
         let feet: Vec<usize> = foot_details.iter().map(|f| f.geom).collect();
         let foot_bodies = foot_details.iter().map(|f| f.body).collect();
-        let foot_points = foot_details.iter().map(|f| f.point).collect();
         if let Some(dup) = (1..feet.len()).find(|&i| feet[..i].contains(&feet[i])) {
             return Err(cx.invalid(
                 "feet",
@@ -281,7 +279,6 @@ impl Robot {
             actuation,
             feet,
             foot_bodies,
-            foot_points,
             foot_details,
             penalized_bodies,
             termination_bodies,
@@ -337,7 +334,7 @@ impl Robot {
 
     /// Foot `i`'s position (world), m, from the last forward pass.
     pub fn foot_position(&self, data: &Data, i: usize) -> [f64; 3] {
-        let p = self.foot_points[i];
+        let p = self.foot_details[i].point;
         match p.kind {
             ObjKind::Site => data.site_xpos()[p.id],
             _ => data.geom_xpos()[p.id],
@@ -346,7 +343,7 @@ impl Robot {
 
     /// Foot `i`'s linear velocity (world), m/s.
     pub fn foot_velocity(&self, data: &Data, i: usize) -> [f64; 3] {
-        let p = self.foot_points[i];
+        let p = self.foot_details[i].point;
         let v = data.object_velocity(&self.model, p.kind, p.id, false);
         [v[3], v[4], v[5]]
     }

@@ -29,6 +29,7 @@ pub struct LevelsArgs {
 
 pub fn run(args: LevelsArgs) -> anyhow::Result<ExitCode> {
     let mut runs = Vec::new();
+    let mut first_dir = None;
     for spec in &args.runs {
         let (label, dir) = match spec.split_once('=') {
             Some((l, d)) if !l.is_empty() => (l.to_string(), PathBuf::from(d)),
@@ -41,20 +42,19 @@ pub fn run(args: LevelsArgs) -> anyhow::Result<ExitCode> {
             }
         };
         runs.push(read_level_curves(&dir, &label)?);
-    }
-    let first_dir = {
-        let spec = &args.runs[0];
-        let d = PathBuf::from(spec.split_once('=').map_or(spec.as_str(), |(_, d)| d));
-        if d.is_dir() {
-            d
-        } else {
-            d.parent().map(PathBuf::from).unwrap_or_default()
+        if first_dir.is_none() {
+            // A run folder, or the folder of the metrics.csv named.
+            first_dir = Some(if dir.is_dir() {
+                dir
+            } else {
+                dir.parent().map(PathBuf::from).unwrap_or_default()
+            });
         }
-    };
+    }
     let png = args
         .out
         .clone()
-        .unwrap_or_else(|| first_dir.join("levels.png"));
+        .unwrap_or_else(|| first_dir.unwrap_or_default().join("levels.png"));
     let title = match runs.as_slice() {
         [one] => format!(
             "Terrain level per type: {}\nmean over the envs of each type, from metrics.csv",
