@@ -171,6 +171,55 @@ fn a_resume_refuses_a_discriminator_of_another_iteration() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The checkpoint's curriculum levels of the run in `dir`.
+fn recorded_levels(dir: &Path) -> Vec<u16> {
+    let meta = read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap();
+    meta.curriculum.expect("the curriculum is recorded").levels
+}
+
+#[test]
+fn a_resume_on_another_terrain_starts_its_curriculum_afresh() {
+    let first = tiny_terrain("before");
+    // The same grid, but envs start anywhere in levels 0..=1, so a restart shows.
+    let other = std::env::temp_dir().join(format!(
+        "gaitforge-stage2-terrain-after-{}.toml",
+        std::process::id()
+    ));
+    let text = std::fs::read_to_string(&first).unwrap();
+    std::fs::write(
+        &other,
+        format!("{text}[curriculum]\nmax_initial_level = 1\n"),
+    )
+    .unwrap();
+    // Without random episode progress no episode of 1000 steps ends in these few iterations,
+    // so the levels are the ones each run started with.
+    let config = |iterations: usize, terrain: &Path| {
+        let mut cfg = tiny(iterations, terrain, 2);
+        cfg.random_initial_episode_progress = false;
+        cfg
+    };
+    let stop = AtomicBool::new(false);
+    let fresh = run_dir("fresh-other");
+    train(&config(1, &other), &fresh, &quiet(false), &stop).unwrap();
+    let initial_other = recorded_levels(&fresh);
+    assert!(initial_other.contains(&1), "{initial_other:?}");
+
+    let dir = run_dir("switch");
+    train(&config(1, &first), &dir, &quiet(false), &stop).unwrap();
+    assert_eq!(recorded_levels(&dir), vec![0; 8]);
+    // Same preset: the levels carry over.
+    train(&config(2, &first), &dir, &quiet(true), &stop).unwrap();
+    assert_eq!(recorded_levels(&dir), vec![0; 8]);
+    // Another preset: its own initial levels, as a fresh run on it draws them.
+    train(&config(3, &other), &dir, &quiet(true), &stop).unwrap();
+    assert_eq!(recorded_levels(&dir), initial_other);
+    let meta = read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap();
+    assert_eq!(meta.iteration, 3);
+    for d in [fresh, dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
 #[test]
 fn stage2_is_bitwise_identical_for_one_and_two_threads() {
     let terrain = tiny_terrain("det");

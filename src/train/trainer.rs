@@ -217,7 +217,18 @@ fn resume_from_checkpoint(
     check_layouts(checkpoint, &saved, &env.actor_layout, &env.critic_layout)?;
     check_collider(checkpoint, &saved, env.terrain_collider())?;
     let state = load_training_checkpoint(checkpoint, ac, ppo)?;
+    let previous = previous_terrain(out_dir);
     match (&state.curriculum, env.curriculum_state()) {
+        (Some(_), Some(_)) if previous.as_ref().is_some_and(|p| *p != cfg.terrain) => {
+            // Another preset's levels name other tiles (docs/learning.md, "Continuing on
+            // another terrain").
+            eprintln!(
+                "terrain changed from `{}` to `{}`: the curriculum levels start again from the \
+                 new preset's initial levels",
+                previous.unwrap_or_default(),
+                cfg.terrain
+            );
+        }
         (Some(levels), Some(_)) => {
             env.restore_curriculum(levels).map_err(|reason| {
                 anyhow::anyhow!(
@@ -268,6 +279,13 @@ fn open_metrics(
         ),
     }
     Ok(metrics)
+}
+
+/// The terrain preset of the config the run in `out_dir` last wrote, if it can be read.
+fn previous_terrain(out_dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(out_dir.join(CONFIG_FILE)).ok()?;
+    let table: toml::Table = text.parse().ok()?;
+    Some(table.get("terrain")?.as_str()?.to_owned())
 }
 
 fn write_config(cfg: &TrainConfig, out_dir: &Path) -> anyhow::Result<()> {
