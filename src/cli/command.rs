@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use super::{bench, eval, play, record, robots, terrain, train};
+use super::{bench, distill, eval, play, record, robots, terrain, train};
 
 /// gaitforge: natural, robust legged gaits on CPU (MuJoCo + PPO/AMP).
 #[derive(Debug, Parser)]
@@ -25,6 +25,8 @@ pub enum Command {
     Terrain(terrain::TerrainArgs),
     /// Train a policy (default: the hexapod's stage 1 on flat ground).
     Train(train::TrainArgs),
+    /// Distill a stage-2 teacher into the blind LSTM student by DAgger (default: the hexapod's).
+    Distill(distill::DistillArgs),
     /// Record the experience dataset (AMP states) of a policy on flat ground, as MCAP.
     Record(record::RecordArgs),
     /// Roll a policy out and log base pose, joints, contacts and velocities as MCAP.
@@ -41,6 +43,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(cmd) => bench::run(cmd),
         Command::Terrain(args) => terrain::run(args),
         Command::Train(args) => train::run(args),
+        Command::Distill(args) => distill::run(args),
         Command::Record(args) => record::run(args),
         Command::Play(args) => play::run(args),
         Command::Eval(cmd) => eval::run(cmd),

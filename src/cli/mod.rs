@@ -4,11 +4,13 @@
 pub mod args;
 pub mod bench;
 mod command;
+pub mod distill;
 pub mod eval;
 pub mod play;
 mod policy_source;
 pub mod record;
 pub mod robots;
+mod stop;
 pub mod terrain;
 pub mod train;
 

@@ -7,8 +7,12 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use crate::env::{EnvConfig, VecEnv};
-use crate::eval::{CheckpointPolicy, MarchPolicy, Policy, ZeroPolicy, evaluation_config};
+use crate::eval::{
+    CheckpointPolicy, MarchPolicy, Policy, StudentActor, ZeroPolicy, checkpoint_file,
+    evaluation_config,
+};
 use crate::robot::{Robot, find_robot_config};
+use crate::train::distill::{STUDENT_KIND, load_student_policy, read_student_metadata};
 
 /// A policy ready to drive, with what it was trained for.
 pub struct PolicySource {
@@ -66,25 +70,17 @@ pub fn builtin_policy(name: &str, robot: &str) -> anyhow::Result<Option<PolicySo
     }))
 }
 
-/// A checkpoint file or run folder as a [`PolicySource`], driving the robot it was trained on.
+/// A checkpoint file or run folder as a [`PolicySource`], driving the robot it was trained on:
+/// a training checkpoint's actor, or a student (`gaitforge distill`) with its memory.
 /// `robot`, when the user named one, must be that robot.
 pub fn checkpoint_source(path: &Path, robot: Option<&str>) -> anyhow::Result<PolicySource> {
-    let policy = CheckpointPolicy::load(path)?;
-    let trained = policy.config().robot.clone();
-    let robot_config = find_robot_config(&trained)
-        .with_context(|| format!("{}: the robot it was trained on", policy.file().display()))?;
-    if let Some(asked) = robot {
-        let asked_config = find_robot_config(asked)?;
-        let same = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-        anyhow::ensure!(
-            same(&asked_config) == same(&robot_config),
-            "{} was trained on robot `{trained}` ({}), not on `{asked}` ({}); leave --robot out \
-             for a checkpoint",
-            policy.file().display(),
-            robot_config.display(),
-            asked_config.display()
-        );
+    let file = checkpoint_file(path);
+    let is_student = crate::checkpoint::load_metadata(&file).is_ok_and(|m| m.kind == STUDENT_KIND);
+    if is_student {
+        return student_source(&file, robot);
     }
+    let policy = CheckpointPolicy::load(path)?;
+    let robot_config = trained_robot(policy.file(), &policy.config().robot, robot)?;
     // Driven on the contacts it was trained on, unless the verb's --collider says otherwise.
     let mut env = policy.config().env.clone();
     env.terrain_collider = policy.terrain_collider().into();
@@ -94,6 +90,44 @@ pub fn checkpoint_source(path: &Path, robot: Option<&str>) -> anyhow::Result<Pol
         name: policy.file().display().to_string(),
         policy: Box::new(policy),
     })
+}
+
+/// A student checkpoint, in the env settings it was distilled in.
+fn student_source(file: &Path, robot: Option<&str>) -> anyhow::Result<PolicySource> {
+    let state = read_student_metadata(file)?;
+    let robot_config = trained_robot(file, &state.robot, robot)?;
+    let actions = Robot::load(&robot_config)
+        .with_context(|| format!("{}: the robot it was trained on", file.display()))?
+        .dof();
+    let (student, state) = load_student_policy(file, actions)?;
+    let mut env = state.env.clone();
+    env.terrain_collider = state.terrain_collider.into();
+    Ok(PolicySource {
+        robot_config,
+        env,
+        name: file.display().to_string(),
+        policy: Box::new(StudentActor::new(student, Some(state.observation_layout))),
+    })
+}
+
+/// The config of the robot `trained` that `file` drives; refuses another robot the user asked
+/// for.
+fn trained_robot(file: &Path, trained: &str, asked: Option<&str>) -> anyhow::Result<PathBuf> {
+    let robot_config = find_robot_config(trained)
+        .with_context(|| format!("{}: the robot it was trained on", file.display()))?;
+    if let Some(asked) = asked {
+        let asked_config = find_robot_config(asked)?;
+        let same = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        anyhow::ensure!(
+            same(&asked_config) == same(&robot_config),
+            "{} was trained on robot `{trained}` ({}), not on `{asked}` ({}); leave --robot out \
+             for a checkpoint",
+            file.display(),
+            robot_config.display(),
+            asked_config.display()
+        );
+    }
+    Ok(robot_config)
 }
 
 #[cfg(test)]

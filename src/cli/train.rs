@@ -2,11 +2,11 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 use clap::Args;
 
+use super::stop::stop_flag;
 use crate::config::load_toml_with_overrides;
 use crate::shipped_files::shipped_path;
 use crate::train::{CONFIG_FILE, RunOptions, TrainConfig, train};
@@ -34,8 +34,6 @@ pub struct TrainArgs {
     pub quiet: bool,
 }
 
-static STOP: AtomicBool = AtomicBool::new(false);
-
 pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     let (config_path, out_dir, resume) = match &args.resume {
         Some(dir) => (dir.join(CONFIG_FILE), dir.clone(), true),
@@ -50,14 +48,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let cfg: TrainConfig = load_toml_with_overrides(&config_path, &args.overrides)?;
-    // Ctrl-C: finish the current step, write a checkpoint, exit cleanly. Installing fails only
-    // if a handler exists already (a second run in one process): keep the first.
-    let _ = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::Relaxed) {
-            std::process::exit(130);
-        }
-        eprintln!("\nstopping: writing a checkpoint (Ctrl-C again to quit at once)");
-    });
+    let stop = stop_flag();
     eprintln!(
         "training {} for {} iterations ({} envs x {} steps) into {}",
         cfg.robot,
@@ -70,7 +61,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         resume,
         progress: !args.quiet,
     };
-    let outcome = train(&cfg, &out_dir, &opts, &STOP)
+    let outcome = train(&cfg, &out_dir, &opts, stop)
         .with_context(|| format!("training with {}", config_path.display()))?;
     eprintln!(
         "{} after {} iterations, {} policy steps in {:.0} s; checkpoint {}",
@@ -91,7 +82,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-fn fresh_run_dir(config: &Path) -> PathBuf {
+pub(super) fn fresh_run_dir(config: &Path) -> PathBuf {
     let stem = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
     let base = PathBuf::from("runs").join(stem);
     if !base.exists() {

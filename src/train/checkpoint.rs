@@ -16,8 +16,8 @@ use crate::terrain::CurriculumState;
 
 /// Kind tag of training checkpoints.
 pub const ACTOR_CRITIC_KIND: &str = "actor_critic";
-const EXP_AVG: &str = "optimizer.exp_avg.";
-const EXP_AVG_SQ: &str = "optimizer.exp_avg_sq.";
+pub(super) const EXP_AVG: &str = "optimizer.exp_avg.";
+pub(super) const EXP_AVG_SQ: &str = "optimizer.exp_avg_sq.";
 
 /// Why a training checkpoint could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -83,13 +83,13 @@ struct Extra<L> {
     curriculum: Option<CurriculumState>,
 }
 
-fn moment_store(like: &ParamStore, values: &[f32]) -> ParamStore {
+pub(super) fn moment_store(like: &ParamStore, values: &[f32]) -> ParamStore {
     let mut store = like.clone();
     store.values_mut().copy_from_slice(values);
     store
 }
 
-fn to_json<T: Serialize>(
+pub(super) fn to_json<T: Serialize>(
     path: &Path,
     key: &str,
     value: &T,
@@ -101,7 +101,7 @@ fn to_json<T: Serialize>(
     })
 }
 
-fn from_json<T: DeserializeOwned>(
+pub(super) fn from_json<T: DeserializeOwned>(
     path: &Path,
     key: &str,
     value: &serde_json::Value,

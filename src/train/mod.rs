@@ -5,6 +5,7 @@ mod bookkeeping;
 mod checkpoint;
 mod config;
 mod csv_record;
+pub mod distill;
 mod iteration_row;
 mod layout_check;
 mod level_columns;

@@ -26,14 +26,14 @@ pub struct EpisodeTally {
 }
 
 impl EpisodeTally {
-    fn new(terms: usize) -> Self {
+    pub(super) fn new(terms: usize) -> Self {
         EpisodeTally {
             terms: vec![0.0; terms],
             ..EpisodeTally::default()
         }
     }
 
-    fn add(&mut self, episode: &EpisodeSummary) {
+    pub(super) fn add(&mut self, episode: &EpisodeSummary) {
         self.episodes += 1;
         self.reward += episode.reward;
         self.length += episode.length as f64;

@@ -161,6 +161,11 @@ impl StudentTrainer {
         &self.adam
     }
 
+    /// The Adam state, to restore it on resume.
+    pub fn optimizer_mut(&mut self) -> &mut Adam {
+        &mut self.adam
+    }
+
     /// Gradient of the loss over the env sequences `envs` of `data` into
     /// [`StudentTrainer::last_gradient`]; returns the squared-error sums.
     pub fn minibatch_gradient(&mut self, data: &DaggerStorage, envs: &[u32]) -> StudentSums {

@@ -1,0 +1,374 @@
+//! The DAgger loop of `gaitforge distill` (docs/learning.md, "Student"). Every iteration is one
+//! segment of `num_steps_per_env` steps of every env: the student acts (early on the teacher
+//! drives a falling share of the envs), the teacher labels every step with its action and its
+//! latent [l_e, l_p], and the student is fitted to the labels by truncated BPTT over the
+//! segment.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, ensure};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::checkpoint::{StudentCheckpoint, load_student_checkpoint, save_student_checkpoint};
+use super::{DistillConfig, student_config_for};
+use crate::config::Validate;
+use crate::env::{ObsBlock, VecEnv};
+use crate::eval::checkpoint_file;
+use crate::rl::student::{
+    DaggerStorage, StudentPolicy, StudentRunner, StudentStats, StudentTrainer,
+};
+use crate::rl::{ActWorkspace, ActorCritic};
+use crate::robot::robot_config_path;
+use crate::train::level_columns::LevelColumns;
+use crate::train::metrics::MetricsCsv;
+use crate::train::progress::Progress;
+use crate::train::rollout::EpisodeTally;
+use crate::train::{
+    CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainingCheckpoint, check_layouts,
+    load_policy_checkpoint, read_training_metadata, to_record,
+};
+
+/// How a distillation ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistillOutcome {
+    /// Iterations completed in total (including those before a resume).
+    pub iterations: usize,
+    /// Env steps of this invocation.
+    pub policy_steps: u64,
+    pub wall_seconds: f64,
+    /// Stopped by `stop` before `iterations`.
+    pub interrupted: bool,
+    pub checkpoint: PathBuf,
+    /// The last update's losses.
+    pub last: StudentStats,
+}
+
+/// One row of `metrics.csv`.
+#[derive(Debug, Default, Serialize)]
+struct DistillRow {
+    iteration: usize,
+    policy_steps: u64,
+    wall_s: f64,
+    collect_s: f64,
+    learn_s: f64,
+    steps_per_s: f64,
+    teacher_share: f64,
+    imitation_loss: f64,
+    reconstruction_loss: f64,
+    grad_norm: f64,
+    episodes: usize,
+    mean_episode_reward: f64,
+    mean_episode_length: f64,
+    terminations: usize,
+    physics_blowups: usize,
+    #[serde(flatten)]
+    levels: LevelColumns,
+}
+
+/// The teacher's network and what it was trained with.
+struct Teacher {
+    ac: ActorCritic,
+    meta: TrainingCheckpoint,
+    file: PathBuf,
+}
+
+/// Distills `cfg.teacher` into a student in `out_dir` until `cfg.iterations` or `stop`.
+pub fn distill(
+    cfg: &DistillConfig,
+    out_dir: &Path,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<DistillOutcome> {
+    cfg.validate().context("the distillation config")?;
+    std::fs::create_dir_all(out_dir)
+        .with_context(|| format!("cannot create the run folder {}", out_dir.display()))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.threads)
+        .build()
+        .context("starting the worker threads")?;
+    pool.install(|| run(cfg, out_dir, opts, stop))
+}
+
+/// The teacher's env at this run's size and seed, on this run's terrain (or the teacher's).
+fn build_env(cfg: &DistillConfig, meta: &TrainingCheckpoint) -> anyhow::Result<VecEnv> {
+    let mut env_cfg = meta.config.env.clone();
+    if cfg.num_envs > 0 {
+        env_cfg.num_envs = cfg.num_envs;
+    }
+    env_cfg.seed = cfg.seed;
+    env_cfg.terrain_collider = meta.terrain_collider.into();
+    let terrain = cfg.terrain_path().or_else(|| meta.config.terrain_path());
+    let robot = robot_config_path(&meta.config.robot);
+    let mut env = VecEnv::new(&robot, terrain.as_deref(), env_cfg, cfg.threads)
+        .with_context(|| format!("building the environment for {}", robot.display()))?;
+    if cfg.random_initial_episode_progress {
+        env.randomize_episode_progress();
+    }
+    Ok(env)
+}
+
+fn load_teacher(
+    cfg: &DistillConfig,
+    env: &VecEnv,
+    meta: TrainingCheckpoint,
+    file: PathBuf,
+) -> anyhow::Result<Teacher> {
+    check_layouts(&file, &meta, &env.actor_layout, &env.critic_layout)?;
+    let mut ac = ActorCritic::new(
+        &meta.config.policy,
+        env.actor_layout.size,
+        Some(env.critic_layout.size),
+        env.num_actions(),
+    );
+    load_policy_checkpoint(&file, &mut ac)?;
+    ensure!(
+        ac.latent_dim() > 0,
+        "teacher {}: not a stage-2 teacher: its actor has no terrain and privileged encoders \
+         (teacher = {:?})",
+        file.display(),
+        cfg.teacher
+    );
+    Ok(Teacher { ac, meta, file })
+}
+
+fn run(
+    cfg: &DistillConfig,
+    out_dir: &Path,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<DistillOutcome> {
+    let teacher_file = checkpoint_file(&cfg.teacher_path());
+    let meta = read_training_metadata(&teacher_file)
+        .with_context(|| format!("reading the teacher (teacher = {:?})", cfg.teacher))?;
+    let mut env = build_env(cfg, &meta)?;
+    let teacher = load_teacher(cfg, &env, meta, teacher_file)?;
+    let proprio = env
+        .actor_layout
+        .span(ObsBlock::Proprio)
+        .context("the teacher's observation has no proprio block for the student's memory")?
+        .range();
+    let mut resolved = cfg.clone();
+    resolved.student = student_config_for(&cfg.student, &teacher.meta.config.policy, proprio)
+        .context("the student's networks from the teacher's")?;
+    let (obs_dim, act_dim) = (env.actor_layout.size, env.num_actions());
+    let mut student = StudentPolicy::new(&resolved.student, obs_dim, act_dim);
+    student.init_low_level_from(&teacher.ac);
+    let steps = cfg.num_steps_per_env;
+    let mut trainer = StudentTrainer::new(student, steps);
+    let checkpoint_path = out_dir.join(CHECKPOINT_FILE);
+    let template = StudentCheckpoint {
+        iteration: 0,
+        robot: env.robot().config.name.clone(),
+        observation_layout: env.actor_layout.clone(),
+        config: resolved.clone(),
+        env: env.config().clone(),
+        teacher: teacher.file.display().to_string(),
+        terrain_collider: env.terrain_collider(),
+        curriculum: None,
+    };
+    let start = if opts.resume {
+        resume(&checkpoint_path, &mut trainer, &mut env, cfg)?
+    } else {
+        0
+    };
+    write_config(&resolved, out_dir)?;
+
+    let columns = to_record(&DistillRow {
+        levels: LevelColumns::of(&env),
+        ..DistillRow::default()
+    })
+    .context("metrics columns")?
+    .names;
+    let metrics_path = out_dir.join(METRICS_FILE);
+    let mut metrics = if opts.resume {
+        MetricsCsv::resume_after(&metrics_path, columns, env.terrain_collider(), start)?.0
+    } else {
+        MetricsCsv::create(&metrics_path, columns, env.terrain_collider())?
+    };
+    let progress = Progress::new(opts.progress, cfg.iterations, start);
+
+    let n = env.num_envs();
+    let latent_dim = teacher.ac.latent_dim();
+    let mut data = DaggerStorage::new(
+        steps,
+        n,
+        obs_dim,
+        act_dim,
+        latent_dim,
+        trainer.policy.state_dim(),
+    );
+    let mut runner = StudentRunner::new(&trainer.policy, n);
+    let mut ws = ActWorkspace::default();
+    let (mut mu, mut values, mut latents) = (
+        vec![0.0; n * act_dim],
+        vec![0.0; n],
+        vec![0.0; n * latent_dim],
+    );
+    let (mut obs, mut critic_obs) = (
+        vec![0.0; n * obs_dim],
+        vec![0.0; env.critic_layout.size * n],
+    );
+    let (mut student_actions, mut actions) = (vec![0.0; n * act_dim], vec![0.0; n * act_dim]);
+    let started = Instant::now();
+    let mut iteration = start;
+    let mut policy_steps = 0u64;
+    let mut last = StudentStats::default();
+    let mut interrupted = false;
+    while iteration < cfg.iterations {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        let mut rng = iteration_rng(cfg.seed, iteration);
+        let share = cfg.teacher_share.at(iteration);
+        let by_teacher: Vec<bool> = (0..n).map(|_| rng.random::<f64>() < share).collect();
+        let collect_started = Instant::now();
+        data.clear();
+        let (h, c) = runner.state();
+        data.set_initial_state(h, c)?;
+        let mut tally = EpisodeTally::new(env.reward_term_names().len());
+        for _ in 0..steps {
+            obs.copy_from_slice(&env.buffers.actor_obs);
+            critic_obs.copy_from_slice(&env.buffers.critic_obs);
+            teacher.ac.teacher_labels(
+                &obs,
+                Some(&critic_obs),
+                &mut ws,
+                &mut mu,
+                &mut values,
+                &mut latents,
+            );
+            runner.act(&trainer.policy, &obs, &mut student_actions, None);
+            for (e, &teacher_acts) in by_teacher.iter().enumerate() {
+                let from = if teacher_acts { &mu } else { &student_actions };
+                let r = e * act_dim..(e + 1) * act_dim;
+                actions[r.clone()].copy_from_slice(&from[r]);
+            }
+            env.step(&actions);
+            data.add_step(&obs, &mu, &latents, &env.buffers.dones)?;
+            runner.reset(&env.buffers.dones);
+            for episode in &env.finished {
+                tally.add(episode);
+            }
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
+        }
+        if data.filled() < steps {
+            interrupted = true;
+            break;
+        }
+        let collect_s = collect_started.elapsed().as_secs_f64();
+        let learn_started = Instant::now();
+        last = trainer.update(&data, &mut rng);
+        let learn_s = learn_started.elapsed().as_secs_f64();
+        iteration += 1;
+        policy_steps += (n * steps) as u64;
+        let levels = LevelColumns::of(&env);
+        let row = DistillRow {
+            iteration,
+            policy_steps: (iteration * n * steps) as u64,
+            wall_s: started.elapsed().as_secs_f64(),
+            collect_s,
+            learn_s,
+            steps_per_s: (n * steps) as f64 / (collect_s + learn_s),
+            teacher_share: share,
+            imitation_loss: last.imitation_loss,
+            reconstruction_loss: last.reconstruction_loss,
+            grad_norm: last.grad_norm,
+            episodes: tally.episodes,
+            mean_episode_reward: tally.per_episode(tally.reward),
+            mean_episode_length: tally.per_episode(tally.length),
+            terminations: tally.terminations,
+            physics_blowups: tally.physics_blowups,
+            levels,
+        };
+        metrics.row(&row)?;
+        let level = row
+            .levels
+            .mean()
+            .map_or(String::new(), |l| format!(" | level {l:.2}"));
+        progress.report(
+            iteration,
+            format!(
+                "imitation {:.4} | reconstruction {:.4} | teacher {:.2}{level}",
+                last.imitation_loss, last.reconstruction_loss, share
+            ),
+        );
+        if iteration.is_multiple_of(cfg.checkpoint_every) && iteration < cfg.iterations {
+            save(&checkpoint_path, &trainer, &template, &env, iteration)?;
+        }
+    }
+    progress.finish();
+    save(&checkpoint_path, &trainer, &template, &env, iteration)?;
+    Ok(DistillOutcome {
+        iterations: iteration,
+        policy_steps,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        interrupted,
+        checkpoint: checkpoint_path,
+        last,
+    })
+}
+
+/// The random stream of iteration `iteration`: a resumed run draws as an uninterrupted one.
+fn iteration_rng(seed: u64, iteration: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ iteration as u64 ^ 0xd15)
+}
+
+fn save(
+    path: &Path,
+    trainer: &StudentTrainer,
+    template: &StudentCheckpoint,
+    env: &VecEnv,
+    iteration: usize,
+) -> anyhow::Result<()> {
+    let state = StudentCheckpoint {
+        iteration,
+        curriculum: env.curriculum_state(),
+        ..template.clone()
+    };
+    save_student_checkpoint(path, trainer, &state)
+        .with_context(|| format!("writing the checkpoint {}", path.display()))
+}
+
+/// Loads the student and its optimizer, puts the envs back at their levels; returns the
+/// iteration.
+fn resume(
+    path: &Path,
+    trainer: &mut StudentTrainer,
+    env: &mut VecEnv,
+    cfg: &DistillConfig,
+) -> anyhow::Result<usize> {
+    let state = load_student_checkpoint(path, trainer)?;
+    if let Some(levels) = &state.curriculum
+        && env.curriculum_state().is_some()
+    {
+        env.restore_curriculum(levels).map_err(|reason| {
+            anyhow::anyhow!(
+                "checkpoint {}: metadata key `extra.curriculum`: {reason}",
+                path.display()
+            )
+        })?;
+        if cfg.random_initial_episode_progress {
+            env.randomize_episode_progress();
+        }
+    }
+    eprintln!(
+        "resuming {} at iteration {}",
+        path.display(),
+        state.iteration
+    );
+    Ok(state.iteration)
+}
+
+fn write_config(cfg: &DistillConfig, out_dir: &Path) -> anyhow::Result<()> {
+    let path = out_dir.join(CONFIG_FILE);
+    let text = toml::to_string_pretty(cfg).context("serializing the config")?;
+    crate::atomic_write::write_atomic(&path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
