@@ -8,6 +8,7 @@ use std::process::Command;
 use gaitforge::config::load_toml_with_overrides;
 use gaitforge::terrain::TerrainConfig;
 use gaitforge::train::TrainConfig;
+use gaitforge::train::distill::DistillConfig;
 
 const CONFIG: &str = "configs/hexapod_stage1.toml";
 
@@ -310,8 +311,18 @@ fn every_shipped_config_and_preset_passes() {
     }
     assert!(configs.len() >= 4, "{configs:?}");
     for path in &configs {
-        let cfg: Result<TrainConfig, _> = load_toml_with_overrides(path, &[]);
-        assert!(cfg.is_ok(), "{}: {}", path.display(), cfg.unwrap_err());
+        // `*_student.toml` configure `gaitforge distill`; the others `gaitforge train`.
+        let checked = if path.to_string_lossy().ends_with("_student.toml") {
+            load_toml_with_overrides::<DistillConfig>(path, &[]).map(drop)
+        } else {
+            load_toml_with_overrides::<TrainConfig>(path, &[]).map(drop)
+        };
+        assert!(
+            checked.is_ok(),
+            "{}: {}",
+            path.display(),
+            checked.unwrap_err()
+        );
     }
     let presets = files_in("terrains", "toml");
     assert!(presets.len() >= 3, "{presets:?}");

@@ -1,17 +1,16 @@
 //! `gaitforge distill`: a student from a stage-2 teacher, or the continuation of one.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
 
 use super::stop::stop_flag;
-use super::train::fresh_run_dir;
+use super::train::run_folder;
 use crate::config::load_toml_with_overrides;
-use crate::shipped_files::shipped_path;
+use crate::train::RunOptions;
 use crate::train::distill::{DistillConfig, distill};
-use crate::train::{CONFIG_FILE, RunOptions};
 
 /// The config `gaitforge distill` uses without `--config`.
 pub const DEFAULT_DISTILL_CONFIG: &str = "configs/hexapod_student.toml";
@@ -40,18 +39,12 @@ pub struct DistillArgs {
 }
 
 pub fn run(args: DistillArgs) -> anyhow::Result<ExitCode> {
-    let (config_path, out_dir, resume) = match &args.resume {
-        Some(dir) => (dir.join(CONFIG_FILE), dir.clone(), true),
-        None => {
-            let path = shipped_path(
-                args.config
-                    .as_deref()
-                    .unwrap_or(Path::new(DEFAULT_DISTILL_CONFIG)),
-            )?;
-            let out = args.out.clone().unwrap_or_else(|| fresh_run_dir(&path));
-            (path, out, false)
-        }
-    };
+    let (config_path, out_dir, resume) = run_folder(
+        args.resume.as_deref(),
+        args.config.as_deref(),
+        DEFAULT_DISTILL_CONFIG,
+        args.out.as_deref(),
+    )?;
     let mut overrides = args.overrides.clone();
     if let Some(teacher) = &args.teacher {
         overrides.push(format!("teacher={:?}", teacher.display().to_string()));

@@ -35,18 +35,12 @@ pub struct TrainArgs {
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
-    let (config_path, out_dir, resume) = match &args.resume {
-        Some(dir) => (dir.join(CONFIG_FILE), dir.clone(), true),
-        None => {
-            let path = shipped_path(
-                args.config
-                    .as_deref()
-                    .unwrap_or(Path::new(DEFAULT_TRAIN_CONFIG)),
-            )?;
-            let out = args.out.clone().unwrap_or_else(|| fresh_run_dir(&path));
-            (path, out, false)
-        }
-    };
+    let (config_path, out_dir, resume) = run_folder(
+        args.resume.as_deref(),
+        args.config.as_deref(),
+        DEFAULT_TRAIN_CONFIG,
+        args.out.as_deref(),
+    )?;
     let cfg: TrainConfig = load_toml_with_overrides(&config_path, &args.overrides)?;
     let stop = stop_flag();
     eprintln!(
@@ -82,7 +76,26 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-pub(super) fn fresh_run_dir(config: &Path) -> PathBuf {
+/// The config to read, the run folder and whether to resume: `resume`'s folder and its
+/// config, or `config` (default `default_config`, looked up like shipped files) into `out`
+/// (default runs/<config name>, numbered if it exists).
+pub(super) fn run_folder(
+    resume: Option<&Path>,
+    config: Option<&Path>,
+    default_config: &str,
+    out: Option<&Path>,
+) -> anyhow::Result<(PathBuf, PathBuf, bool)> {
+    Ok(match resume {
+        Some(dir) => (dir.join(CONFIG_FILE), dir.to_path_buf(), true),
+        None => {
+            let path = shipped_path(config.unwrap_or(Path::new(default_config)))?;
+            let out = out.map_or_else(|| fresh_run_dir(&path), Path::to_path_buf);
+            (path, out, false)
+        }
+    })
+}
+
+fn fresh_run_dir(config: &Path) -> PathBuf {
     let stem = config.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
     let base = PathBuf::from("runs").join(stem);
     if !base.exists() {
