@@ -61,6 +61,11 @@ pub struct PpoConfig {
     pub use_clipped_value_loss: bool,
     /// Weight of the entropy bonus; not negative.
     pub entropy_coef: f32,
+    /// Floor of the policy's action std (in action units): after each optimizer step every
+    /// log_std below ln(min_action_std) is raised to it, so exploration cannot collapse on a
+    /// curriculum that still asks for new motions. 0 (the default) leaves the std free; not
+    /// negative.
+    pub min_action_std: f32,
     /// Global gradient-norm clip; positive.
     pub max_grad_norm: f32,
     /// Normalize advantages over the whole rollout (mean 0, std 1).
@@ -93,6 +98,7 @@ impl Default for PpoConfig {
             value_loss_coef: 1.0,
             use_clipped_value_loss: true,
             entropy_coef: 0.01,
+            min_action_std: 0.0,
             max_grad_norm: 1.0,
             normalize_advantage: true,
             adam: AdamConfig::default(),
@@ -145,6 +151,7 @@ impl Validate for PpoConfig {
         check::at_least_one("num_steps_per_env", self.num_steps_per_env)?;
         check::non_negative("value_loss_coef", self.value_loss_coef)?;
         check::non_negative("entropy_coef", self.entropy_coef)?;
+        check::non_negative("min_action_std", self.min_action_std)?;
         check::positive("max_grad_norm", self.max_grad_norm)?;
         self.adam.validate_within("adam")?;
         check::count("grad_shards", self.grad_shards, 1..=MAX_GRAD_SHARDS)?;

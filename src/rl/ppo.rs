@@ -299,6 +299,7 @@ impl Ppo {
                 let norm = clip_grad_norm(&mut self.grads, self.cfg.max_grad_norm);
                 self.adam
                     .step(ac.params.values_mut(), &mut self.grads, self.learning_rate);
+                raise_log_std(ac, self.cfg.min_action_std);
                 st.value_loss += sums.value / mb as f64;
                 st.surrogate_loss += sums.surrogate / mb as f64;
                 st.kl += kl;
@@ -316,6 +317,18 @@ impl Ppo {
         st.entropy = DiagGaussian::entropy(ac.head.log_std(ac.params.values())) as f64;
         st.learning_rate = self.learning_rate;
         st
+    }
+}
+
+/// Raises every log_std of `ac` below ln(`min_std`) to it (`min_std` 0: no floor).
+fn raise_log_std(ac: &mut ActorCritic, min_std: f32) {
+    if min_std <= 0.0 {
+        return;
+    }
+    let floor = min_std.ln();
+    let range = ac.head.log_std.range();
+    for v in &mut ac.params.values_mut()[range] {
+        *v = v.max(floor);
     }
 }
 
@@ -472,6 +485,33 @@ mod tests {
             one.iter()
                 .zip(run(3))
                 .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+
+    #[test]
+    fn the_action_std_floor_holds_after_an_update() {
+        let mut ac = ActorCritic::new(&ActorCriticConfig::default(), 10, None, 3);
+        let range = ac.head.log_std.range();
+        // One std far below the floor, one above it.
+        ac.params.values_mut()[range.clone()].copy_from_slice(&[
+            0.05f32.ln(),
+            0.8f32.ln(),
+            0.3f32.ln(),
+        ]);
+        let s = random_rollout(&ac, 4, 16, 5);
+        let mut ppo = Ppo::new(
+            PpoConfig {
+                min_action_std: 0.3,
+                ..Default::default()
+            },
+            &ac,
+        );
+        ppo.update(&mut ac, &s, &mut ChaCha8Rng::seed_from_u64(6));
+        let std: Vec<f32> = ac.params.values()[range].iter().map(|l| l.exp()).collect();
+        assert!(std.iter().all(|&v| v >= 0.3 * (1.0 - 1e-6)), "{std:?}");
+        assert!(
+            std[1] > 0.5,
+            "a std above the floor is left to the optimizer: {std:?}"
         );
     }
 }
