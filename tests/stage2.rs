@@ -328,7 +328,29 @@ fn stage1_mean(obs: &[f32]) -> Vec<f32> {
 
 #[test]
 fn the_warm_started_actor_acts_as_the_stage1_actor_without_its_clock() {
-    let env = flat_env(1);
+    // At stage 1's own action scale the output layer is copied as it is.
+    let cfg: TrainConfig = load_toml_with_overrides(&PathBuf::from(STAGE2), &[]).unwrap();
+    let env = EnvConfig {
+        num_envs: 1,
+        action_scale: 0.25,
+        ..cfg.env
+    };
+    let env = VecEnv::new(&robot_config_path("hexapod"), None, env, 2).unwrap();
+    let line = check_warm_start(env, 1.0);
+    assert!(!line.contains("scaled"), "{line}");
+}
+
+#[test]
+fn a_warm_start_under_another_action_scale_keeps_the_joint_targets() {
+    // The shipped stage-2 config moves 0.5 rad per unit action, stage 1 0.25: half the
+    // pre-tanh output.
+    let line = check_warm_start(flat_env(1), 0.5);
+    assert!(line.contains("output layer scaled by 0.5"), "{line}");
+}
+
+/// Warm-starts the shipped stage-2 actor in `env` and checks its actions against tanh(`ratio`
+/// x the stage-1 actor's) on a random observation; returns the warm start's line.
+fn check_warm_start(env: VecEnv, ratio: f32) -> String {
     let cfg: TrainConfig = load_toml_with_overrides(&PathBuf::from(STAGE2), &[]).unwrap();
     let mut ac = ActorCritic::new(
         &cfg.policy,
@@ -359,16 +381,20 @@ fn the_warm_started_actor_acts_as_the_stage1_actor_without_its_clock() {
                 .map_or(0.0, |k| obs[k])
         })
         .collect();
-    let expected: Vec<f32> = stage1_mean(&old_obs).iter().map(|m| m.tanh()).collect();
+    let expected: Vec<f32> = stage1_mean(&old_obs)
+        .iter()
+        .map(|m| (ratio * m).tanh())
+        .collect();
     let mut mu = vec![0.0; 18];
     ac.actor_mean(&obs, &mut ac.tape(1), &mut mu);
     for (a, b) in mu.iter().zip(&expected) {
         // Same products in another summation order (zero columns added): f32 rounding only.
         assert!(
             (a - b).abs() < 1e-5,
-            "{mu:?}\nvs tanh(stage 1) {expected:?}"
+            "{mu:?}\nvs tanh({ratio} x stage 1) {expected:?}"
         );
     }
+    line
 }
 
 #[test]

@@ -43,6 +43,11 @@ pub struct EnvConfig {
     pub termination: TerminationConfig,
     /// Actions are clipped to +-this before scaling; positive.
     pub clip_actions: f64,
+    /// Joint-target offset per unit action, rad: q_target = q0 + action_scale x action. 0 (the
+    /// default) keeps the robot TOML's `action_scale`; not negative. With a tanh output the
+    /// policy's mean action is within +-1, so this bounds how far from the nominal pose its
+    /// joint targets can go (docs/learning.md, "Action range").
+    pub action_scale: f64,
     /// Narrow phase for the robot's geoms against heightfields: `robot` (the robot TOML's
     /// `[terrain_contacts] collider`), `mujoco` or `exact`.
     pub terrain_collider: super::ColliderChoice,
@@ -66,6 +71,7 @@ impl Default for EnvConfig {
             randomization: RandomizationConfig::default(),
             termination: TerminationConfig::default(),
             clip_actions: 100.0,
+            action_scale: 0.0,
             terrain_collider: super::ColliderChoice::Robot,
         }
     }
@@ -372,6 +378,7 @@ impl Validate for EnvConfig {
             }
         }
         check::positive("clip_actions", self.clip_actions)?;
+        check::non_negative("action_scale", self.action_scale)?;
         self.obs.validate_within("obs")?;
         self.commands.validate_within("commands")?;
         self.rewards.validate_within("rewards")?;

@@ -194,6 +194,9 @@ impl VecEnv {
         if let Some(notice) = robot.set_timestep(cfg.sim_dt) {
             eprintln!("{notice}");
         }
+        if cfg.action_scale > 0.0 {
+            robot.config.action_scale = cfg.action_scale;
+        }
         let dr = &cfg.randomization;
         if robot.drives_servos()
             && dr.enabled

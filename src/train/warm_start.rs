@@ -10,6 +10,9 @@
 //!   (proprioception, command) gets the stage-1 column; the encoder latents and slots the
 //!   stage-1 actor never saw get zero columns. Stage-1 inputs the new actor lacks (the gait
 //!   clock) are dropped: the copied actor acts as the stage-1 actor would with them at zero.
+//! - Output layer: when the two runs' action scales differ, its weights and bias are scaled by
+//!   old / new, so the joint targets stay the same (exactly before a tanh output, to first
+//!   order through one).
 //! - `log_std` is not copied: the run starts from `policy.init_noise_std`. Stage 1 ends with a
 //!   narrow policy (std 0.19 for the shipped hexapod), too narrow to explore new terrain
 //!   (docs/learning.md, "Warm start", has the run). The critic is not copied either: its
@@ -24,6 +27,7 @@ use crate::env::VecEnv;
 use crate::eval::checkpoint_file;
 use crate::nn::ParamStore;
 use crate::rl::ActorCritic;
+use crate::robot::{RobotConfig, robot_config_path};
 
 /// Copies the actor of the stage-1 checkpoint (or policy folder) at `source` into `ac`;
 /// returns a line that says what was copied.
@@ -81,6 +85,33 @@ pub fn warm_start(source: &Path, env: &VecEnv, ac: &mut ActorCritic) -> anyhow::
         file.display(),
         sources.len()
     );
+    // The same joint targets under another action scale: the output layer times old / new.
+    let old_scale = match meta.config.env.action_scale {
+        s if s > 0.0 => s,
+        _ => {
+            RobotConfig::from_path(&robot_config_path(&meta.robot))
+                .with_context(ctx)?
+                .action_scale
+        }
+    };
+    let new_scale = env.robot().config.action_scale;
+    if old_scale != new_scale {
+        let ratio = (old_scale / new_scale) as f32;
+        for part in ["weight", "bias"] {
+            let name = format!("actor.{}.{part}", 2 * (layers - 1));
+            let id = ac
+                .params
+                .find(&name)
+                .map(|t| t.id)
+                .with_context(|| format!("init_from: this actor has no tensor `{name}`"))?;
+            for v in ac.params.get_mut(id) {
+                *v *= ratio;
+            }
+        }
+        line.push_str(&format!(
+            "; output layer scaled by {ratio} (action scale {old_scale} there, {new_scale} here)"
+        ));
+    }
     if !dropped.is_empty() {
         line.push_str(&format!(
             "; {} stage-1 inputs this actor does not see were dropped ({} ...)",
