@@ -288,7 +288,8 @@ fn previous_terrain(out_dir: &Path) -> Option<String> {
     Some(table.get("terrain")?.as_str()?.to_owned())
 }
 
-fn write_config(cfg: &TrainConfig, out_dir: &Path) -> anyhow::Result<()> {
+/// Writes a run's resolved config to `out_dir/config.toml`, atomically.
+pub(super) fn write_config<C: serde::Serialize>(cfg: &C, out_dir: &Path) -> anyhow::Result<()> {
     let path = out_dir.join(CONFIG_FILE);
     let text = toml::to_string_pretty(cfg).context("serializing the config")?;
     crate::atomic_write::write_atomic(&path, text.as_bytes())

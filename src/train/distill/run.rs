@@ -27,8 +27,9 @@ use crate::train::level_columns::LevelColumns;
 use crate::train::metrics::MetricsCsv;
 use crate::train::progress::Progress;
 use crate::train::rollout::EpisodeTally;
+use crate::train::trainer::write_config;
 use crate::train::{
-    CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainingCheckpoint, check_layouts,
+    CHECKPOINT_FILE, METRICS_FILE, RunOptions, TrainingCheckpoint, check_layouts,
     load_policy_checkpoint, read_training_metadata, to_record,
 };
 
@@ -364,11 +365,4 @@ fn resume(
         state.iteration
     );
     Ok(state.iteration)
-}
-
-fn write_config(cfg: &DistillConfig, out_dir: &Path) -> anyhow::Result<()> {
-    let path = out_dir.join(CONFIG_FILE);
-    let text = toml::to_string_pretty(cfg).context("serializing the config")?;
-    crate::atomic_write::write_atomic(&path, text.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))
 }
