@@ -47,6 +47,10 @@ fn main() {
         library_file_name()
     );
     println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib_dir.display());
+    // rustc-link-arg reaches only this package's own binaries and tests. A crate that depends
+    // on gaitforge reads this folder as DEP_MUJOCO_LIB_DIR (Cargo.toml's `links`) and adds
+    // the same rpath in its own build script (docs/deploy.md, "Using gaitforge as a library").
+    println!("cargo:lib_dir={}", lib_dir.display());
     println!("cargo:rustc-env=GAITFORGE_MUJOCO_DIR={}", dir.display());
 
     #[cfg(feature = "regen-bindings")]

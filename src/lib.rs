@@ -13,6 +13,7 @@ pub mod config;
 pub mod control;
 pub mod env;
 pub mod eval;
+pub mod export;
 pub mod log;
 pub mod math;
 pub mod mj;

@@ -1,85 +1,15 @@
 //! `gaitforge distill` end to end on a tiny stage-2 teacher: the DAgger loop, its metrics,
 //! checkpoint and resume, determinism across thread counts, and the student as an eval policy.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+mod common;
+
+use common::{quiet, temp, tiny_student as tiny, tiny_teacher};
 use gaitforge::cli::checkpoint_source;
-use gaitforge::config::load_toml_with_overrides;
-use gaitforge::train::distill::{DistillConfig, STUDENT_KIND, distill, read_student_metadata};
-use gaitforge::train::{CHECKPOINT_FILE, METRICS_FILE, RunOptions, TrainConfig, train};
-
-const STAGE2: &str = "configs/hexapod_stage2.toml";
-const STUDENT: &str = "configs/hexapod_student.toml";
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitforge-distill-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn quiet(resume: bool) -> RunOptions {
-    RunOptions {
-        resume,
-        progress: false,
-    }
-}
-
-/// A one-iteration stage-2 teacher on a 2 x 2 tile curriculum, trained once per test.
-fn tiny_teacher(name: &str) -> PathBuf {
-    let terrain = std::env::temp_dir().join(format!(
-        "gaitforge-distill-terrain-{name}-{}.toml",
-        std::process::id()
-    ));
-    std::fs::write(
-        &terrain,
-        "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
-         platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n",
-    )
-    .unwrap();
-    let sets: Vec<String> = vec![
-        "iterations=1".into(),
-        format!("terrain={:?}", terrain.display().to_string()),
-        "threads=2".into(),
-        "init_from=\"\"".into(),
-        "env.num_envs=8".into(),
-        "env.randomization.model_pool=2".into(),
-        "ppo.num_steps_per_env=8".into(),
-        "ppo.num_mini_batches=2".into(),
-        "ppo.num_learning_epochs=1".into(),
-        "policy.actor_hidden=[32, 16]".into(),
-        "policy.critic_hidden=[32, 16]".into(),
-        "amp.hidden=[32, 16]".into(),
-        "amp.batch_size=32".into(),
-        "amp.updates_per_iteration=1".into(),
-        "amp.replay_capacity=100".into(),
-    ];
-    let cfg: TrainConfig = load_toml_with_overrides(Path::new(STAGE2), &sets).unwrap();
-    let dir = temp(&format!("teacher-{name}"));
-    train(&cfg, &dir, &quiet(false), &AtomicBool::new(false)).unwrap();
-    dir
-}
-
-/// The shipped student config shrunk to seconds on `teacher`.
-fn tiny(teacher: &Path, iterations: usize, threads: usize) -> DistillConfig {
-    let sets: Vec<String> = vec![
-        format!("teacher={:?}", teacher.display().to_string()),
-        format!("iterations={iterations}"),
-        format!("threads={threads}"),
-        "num_steps_per_env=8".into(),
-        "checkpoint_every=1".into(),
-        "teacher_share.start=0.5".into(),
-        "teacher_share.end_iteration=2".into(),
-        "student.memory_hidden=16".into(),
-        "student.memory_layers=2".into(),
-        "student.latent_hidden=[16]".into(),
-        "student.num_mini_batches=2".into(),
-        "student.num_learning_epochs=2".into(),
-        "student.grad_shards=2".into(),
-        "student.tile_sequences=2".into(),
-    ];
-    load_toml_with_overrides(Path::new(STUDENT), &sets).unwrap()
-}
+use gaitforge::train::distill::{STUDENT_KIND, distill, read_student_metadata};
+use gaitforge::train::{CHECKPOINT_FILE, METRICS_FILE};
 
 fn metrics(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();

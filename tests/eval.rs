@@ -9,7 +9,9 @@ use gaitforge::eval::{
     gait_diagram_png, play, record_experience, velocity_tracking_png,
 };
 use gaitforge::eval::{MarchPolicy, ZeroPolicy};
-use gaitforge::log::{ROLLOUT_METADATA_NAME, ROLLOUT_TOPICS, read_experience_for, read_mcap};
+use gaitforge::log::{
+    ROLLOUT_METADATA_NAME, ROLLOUT_TOPICS, TOPIC_POLICY, read_experience_for, read_mcap,
+};
 use gaitforge::robot::robot_config_path;
 
 fn scratch(name: &str) -> PathBuf {
@@ -97,15 +99,39 @@ fn play_writes_a_rollout_foxglove_can_open() {
     assert_eq!(summary.falls, 0);
     let contents = read_mcap(&path).unwrap();
     let counts = contents.topic_counts();
-    assert_eq!(counts.len(), ROLLOUT_TOPICS.len());
+    assert_eq!(counts.len(), ROLLOUT_TOPICS.len() + 1);
     for topic in ROLLOUT_TOPICS {
         assert_eq!(
             counts[topic], 51,
             "{topic}: the initial state plus one per step"
         );
     }
+    assert_eq!(counts[TOPIC_POLICY], 50, "one policy message per step");
     let md = contents.metadata_named(ROLLOUT_METADATA_NAME).unwrap();
     assert_eq!(md["robot"], "go1");
+    let slots: Vec<String> = serde_json::from_str(&md["observation_slots"]).unwrap();
+    assert_eq!(slots.len(), env.actor_layout.size);
+    // The first policy message holds the observation of the reset state, as the env wrote it,
+    // and the zero policy's actions.
+    let first = contents
+        .messages
+        .iter()
+        .find(|m| m.topic == TOPIC_POLICY)
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&first.data).unwrap();
+    let obs: Vec<f64> = serde_json::from_value(v["observation"].clone()).unwrap();
+    let action: Vec<f64> = serde_json::from_value(v["action"].clone()).unwrap();
+    assert_eq!((obs.len(), action.len()), (slots.len(), 12));
+    assert!(action.iter().all(|a| *a == 0.0));
+    let gravity_z = slots
+        .iter()
+        .position(|s| s == "projected_gravity_z")
+        .unwrap();
+    assert!(
+        obs[gravity_z] < -0.99,
+        "a robot standing level: {}",
+        obs[gravity_z]
+    );
     assert_eq!(md["frames"], "51");
     assert_eq!(md["falls"], "0");
     // Schemas and encodings as Foxglove expects; payloads are JSON objects of that shape.

@@ -119,3 +119,44 @@ fn eval_gait_writes_figures_and_json() {
     assert!(json["group_offset"].as_f64().unwrap() > 0.4);
     eprintln!("figures in {}", dir.display());
 }
+
+#[test]
+fn eval_sim2sim_runs_the_chosen_settings_and_refuses_unknown_ones() {
+    let dir = scratch("sim2sim");
+    let run = |settings: &str| {
+        let Verb::Eval(cmd) = parse(&[
+            "eval",
+            "sim2sim",
+            "--policy",
+            "policies/hexapod_stage1",
+            "--trials",
+            "1",
+            "--settings",
+            settings,
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ]) else {
+            unreachable!()
+        };
+        eval::run(cmd)
+    };
+    run("training,latency_20ms,motor_0.8").unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sim2sim.json")).unwrap()).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["setting"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["training", "motor_0.8", "latency_20ms"]);
+    for r in rows {
+        assert_eq!(r["stairs_up"].as_array().unwrap().len(), 3);
+        assert!(r["lin_vel_rms_error"].as_f64().unwrap() >= 0.0);
+    }
+    // Acting on a stale observation tracks worse than acting on the current one.
+    let lin = |i: usize| rows[i]["lin_vel_rms_error"].as_f64().unwrap();
+    assert!(lin(2) > lin(0), "latency {} vs training {}", lin(2), lin(0));
+    let err = format!("{:#}", run("training,icy").unwrap_err());
+    assert!(err.contains("icy") && err.contains("friction_0.3"), "{err}");
+}

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use super::{bench, distill, eval, play, record, robots, terrain, train};
+use super::{bench, distill, eval, export, play, record, robots, terrain, train};
 
 /// gaitforge: natural, robust legged gaits on CPU (MuJoCo + PPO/AMP).
 #[derive(Debug, Parser)]
@@ -31,6 +31,9 @@ pub enum Command {
     Record(record::RecordArgs),
     /// Roll a policy out and log base pose, joints, contacts and velocities as MCAP.
     Play(play::PlayArgs),
+    /// Write a policy as ONNX (normalization, LSTM state, deployment metadata) and check the
+    /// file with a runtime; the last line is a JSON object.
+    Export(export::ExportArgs),
     /// Evaluate a policy; the last line is a JSON object.
     #[command(subcommand)]
     Eval(eval::EvalCommand),
@@ -46,6 +49,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Distill(args) => distill::run(args),
         Command::Record(args) => record::run(args),
         Command::Play(args) => play::run(args),
+        Command::Export(args) => export::run(args),
         Command::Eval(cmd) => eval::run(cmd),
     }
 }

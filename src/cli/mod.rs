@@ -6,6 +6,7 @@ pub mod bench;
 mod command;
 pub mod distill;
 pub mod eval;
+pub mod export;
 pub mod play;
 mod policy_source;
 pub mod record;

@@ -51,6 +51,9 @@ pub struct EnvConfig {
     /// Narrow phase for the robot's geoms against heightfields: `robot` (the robot TOML's
     /// `[terrain_contacts] collider`), `mujoco` or `exact`.
     pub terrain_collider: super::ColliderChoice,
+    /// MuJoCo solver options over the MJCF's (friction cone, tolerance); the defaults keep the
+    /// model's.
+    pub solver: super::SolverConfig,
 }
 
 impl Default for EnvConfig {
@@ -73,6 +76,7 @@ impl Default for EnvConfig {
             clip_actions: 100.0,
             action_scale: 0.0,
             terrain_collider: super::ColliderChoice::Robot,
+            solver: super::SolverConfig::default(),
         }
     }
 }
@@ -384,6 +388,7 @@ impl Validate for EnvConfig {
         self.rewards.validate_within("rewards")?;
         self.gait.validate_within("gait")?;
         self.randomization.validate_within("randomization")?;
+        self.solver.validate_within("solver")?;
         self.termination.validate_within("termination")
     }
 }

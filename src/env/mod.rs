@@ -10,6 +10,7 @@ mod observation;
 mod randomization;
 mod rewards;
 mod robot_state;
+mod solver_config;
 mod vec_env;
 
 pub use collider_choice::ColliderChoice;
@@ -24,4 +25,5 @@ pub use observation::{BlockSpan, ObsBlock, ObsInput, ObsLayout, ObsShape, ObsWri
 pub use randomization::{GainDraw, ModelVariant, build_model_pool, ground_geoms};
 pub use rewards::{REWARD_TERMS, RewardInput, RewardTerm};
 pub use robot_state::RobotState;
+pub use solver_config::{ConeChoice, SolverConfig};
 pub use vec_env::{EnvBuffers, EnvCounters, EnvError, VecEnv};

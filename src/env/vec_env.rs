@@ -197,6 +197,7 @@ impl VecEnv {
         if cfg.action_scale > 0.0 {
             robot.config.action_scale = cfg.action_scale;
         }
+        cfg.solver.apply(&mut robot.model);
         let dr = &cfg.randomization;
         if robot.drives_servos()
             && dr.enabled

@@ -85,6 +85,16 @@ impl CheckpointPolicy {
     pub fn file(&self) -> &Path {
         &self.file
     }
+
+    /// The networks, as loaded.
+    pub fn actor_critic(&self) -> &ActorCritic {
+        &self.ac
+    }
+
+    /// The actor's observation layout.
+    pub fn layout(&self) -> &ObsLayout {
+        &self.layout
+    }
 }
 
 impl Policy for CheckpointPolicy {

@@ -92,4 +92,9 @@ impl<'a> Driver<'a> {
     pub fn last_observation(&self) -> &[f32] {
         &self.obs
     }
+
+    /// The actions env 0's policy chose at the last step.
+    pub fn last_actions(&self) -> &[f32] {
+        &self.actions[..self.env.num_actions()]
+    }
 }

@@ -16,6 +16,7 @@ mod measure;
 mod play;
 mod policy;
 mod record;
+mod sim2sim;
 mod stairs;
 mod student_policy;
 mod terrain_eval;
@@ -36,6 +37,7 @@ pub use measure::{default_contact_threshold, foot_contacts, measured_velocity};
 pub use play::{PlayConfig, PlaySummary, play, rollout_frame};
 pub use policy::{FnPolicy, Policy, RecurrentState, ZeroPolicy};
 pub use record::{EXPERIENCE_SEQUENCE, RecordConfig, record_experience};
+pub use sim2sim::{DelayedObservation, Sim2SimRow, Sim2SimSetting, sim2sim_settings};
 pub use stairs::{
     Direction, Flight, StairTile, StairsCell, StairsDiagram, StairsError, StairsEvalConfig,
     StairsGait, StairsReport, StairsSuccess, eval_stairs, stair_tiles,

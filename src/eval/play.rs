@@ -101,6 +101,12 @@ pub fn play(
         contact_threshold_n: threshold,
         joints: robot.config.joints.clone(),
         feet: robot.config.feet.clone(),
+        observation_slots: env
+            .actor_layout
+            .slot_names()
+            .into_iter()
+            .map(String::from)
+            .collect(),
     };
     let mut driver = Driver::new(env, policy)?;
     let mut writer = RolloutWriter::create(out, meta)?;
@@ -111,6 +117,11 @@ pub fn play(
     let mut sum = [0.0; 3];
     for k in 0..steps {
         let outcome = driver.step(cfg.command);
+        writer.write_policy_step(
+            k as f64 * dt,
+            driver.last_observation(),
+            driver.last_actions(),
+        )?;
         episode_step = if outcome.done { 0 } else { episode_step + 1 };
         if outcome.done {
             start = driver.env.state(0).base_pos;

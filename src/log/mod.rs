@@ -15,7 +15,7 @@ pub use experience::{
 pub use mcap_io::{JsonMcapWriter, McapContents, RawMessage, read_mcap};
 pub use rollout::{
     ROLLOUT_FORMAT_VERSION, ROLLOUT_METADATA_NAME, ROLLOUT_TOPICS, RolloutFrame, RolloutMeta,
-    RolloutWriter, TOPIC_BASE_POSE, TOPIC_FOOT_CONTACTS, TOPIC_JOINT_STATES, TOPIC_TF,
-    TOPIC_VELOCITY, foot_contacts_schema, frame_transform_schema, joint_states_schema,
+    RolloutWriter, TOPIC_BASE_POSE, TOPIC_FOOT_CONTACTS, TOPIC_JOINT_STATES, TOPIC_POLICY,
+    TOPIC_TF, TOPIC_VELOCITY, foot_contacts_schema, frame_transform_schema, joint_states_schema,
     pose_in_frame_schema, velocity_schema,
 };

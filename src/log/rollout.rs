@@ -10,10 +10,11 @@
 //! | `/joint_states` | `gaitforge.JointStates` | `name`, `position` (rad), `velocity` (rad/s), `effort` (N m) per joint |
 //! | `/foot_contacts` | `gaitforge.FootContacts` | per foot: `name`, `contact`, `force` (N, world), `force_norm`, `position` (m, world) |
 //! | `/velocity` | `gaitforge.VelocityTracking` | `command` and `measured` `{vx, vy, yaw_rate}` (yaw frame), base velocities (base frame), height, roll/pitch/yaw, `episode_step` |
+//! | `/policy` | `gaitforge.PolicyStep` | `observation` the policy read and `action` it chose, logged at the time it acted (one message per step, none for the initial state) |
 //!
 //! A metadata record `gaitforge.rollout` (written last) holds `format_version`,
 //! `gaitforge_version`, `robot`, `terrain`, `policy`, `dt`, `command`, `contact_threshold_n`,
-//! `joints` and `feet` (JSON arrays), `frames` and `falls`. See also `docs/mcap.md`.
+//! `joints`, `feet` and `observation_slots` (JSON arrays), `frames` and `falls`. See also `docs/mcap.md`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -31,7 +32,10 @@ pub const TOPIC_TF: &str = "/tf";
 pub const TOPIC_JOINT_STATES: &str = "/joint_states";
 pub const TOPIC_FOOT_CONTACTS: &str = "/foot_contacts";
 pub const TOPIC_VELOCITY: &str = "/velocity";
-/// Every topic of a rollout log, in the order they are written each step.
+/// The policy's input and output at each step.
+pub const TOPIC_POLICY: &str = "/policy";
+/// The state topics of a rollout log, in the order they are written each frame (the initial
+/// state, then after every step); [`TOPIC_POLICY`] is written once per step besides.
 pub const ROLLOUT_TOPICS: [&str; 5] = [
     TOPIC_BASE_POSE,
     TOPIC_TF,
@@ -175,6 +179,32 @@ pub fn velocity_schema() -> String {
     )
 }
 
+/// JSON Schema of `/policy`.
+pub fn policy_step_schema() -> String {
+    let num = r#"{"type": "number"}"#;
+    object_schema(
+        "gaitforge.PolicyStep",
+        "What the policy read and chose at one step",
+        &[
+            ("timestamp", TIME_SCHEMA.into()),
+            (
+                "observation",
+                array_of(
+                    num,
+                    "Actor observation, slots as the metadata's observation_slots",
+                ),
+            ),
+            (
+                "action",
+                array_of(
+                    num,
+                    "Actions in joint order, before the clip and the action scale",
+                ),
+            ),
+        ],
+    )
+}
+
 /// What a rollout log says about itself.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RolloutMeta {
@@ -190,6 +220,8 @@ pub struct RolloutMeta {
     pub contact_threshold_n: f64,
     pub joints: Vec<String>,
     pub feet: Vec<String>,
+    /// Names of the actor observation's values (`/policy`'s `observation`).
+    pub observation_slots: Vec<String>,
 }
 
 /// One policy step of a rollout.
@@ -339,6 +371,13 @@ impl From<[f64; 3]> for Twist2 {
 }
 
 #[derive(Serialize)]
+struct PolicyStep<'a> {
+    timestamp: Time,
+    observation: &'a [f32],
+    action: &'a [f32],
+}
+
+#[derive(Serialize)]
 struct VelocityTracking {
     timestamp: Time,
     command: Twist2,
@@ -359,6 +398,7 @@ pub struct RolloutWriter {
     meta: RolloutMeta,
     /// Channel ids in [`ROLLOUT_TOPICS`] order.
     channels: [u16; 5],
+    policy_channel: u16,
     frames: usize,
 }
 
@@ -376,10 +416,13 @@ impl RolloutWriter {
         for (k, (topic, (name, schema))) in ROLLOUT_TOPICS.iter().zip(&schemas).enumerate() {
             channels[k] = w.channel(topic, name, schema)?;
         }
+        let policy_channel =
+            w.channel(TOPIC_POLICY, "gaitforge.PolicyStep", &policy_step_schema())?;
         Ok(RolloutWriter {
             w,
             meta,
             channels,
+            policy_channel,
             frames: 0,
         })
     }
@@ -469,6 +512,29 @@ impl RolloutWriter {
         Ok(())
     }
 
+    /// Writes what the policy read and chose when it acted at `time` (s).
+    pub fn write_policy_step(
+        &mut self,
+        time: f64,
+        observation: &[f32],
+        action: &[f32],
+    ) -> Result<(), DatasetError> {
+        assert_eq!(
+            observation.len(),
+            self.meta.observation_slots.len(),
+            "one value per observation slot"
+        );
+        self.w.write(
+            self.policy_channel,
+            seconds_to_ns(time),
+            &PolicyStep {
+                timestamp: Time::of(time),
+                observation,
+                action,
+            },
+        )
+    }
+
     /// Steps written so far.
     pub fn frames(&self) -> usize {
         self.frames
@@ -490,6 +556,7 @@ impl RolloutWriter {
             ("contact_threshold_n", format!("{}", m.contact_threshold_n)),
             ("joints", json(&m.joints)),
             ("feet", json(&m.feet)),
+            ("observation_slots", json(&m.observation_slots)),
             ("frames", self.frames.to_string()),
             ("falls", falls.to_string()),
         ] {

@@ -353,6 +353,26 @@ impl Model {
     pub fn set_timestep(&mut self, dt: f64) {
         self.raw_mut().opt.timestep = dt;
     }
+
+    /// Whether friction cones are elliptic (else pyramidal, MuJoCo's default).
+    pub fn elliptic_cones(&self) -> bool {
+        self.raw().opt.cone == sys::mjtCone_mjCONE_ELLIPTIC as i32
+    }
+    pub fn set_elliptic_cones(&mut self, elliptic: bool) {
+        self.raw_mut().opt.cone = if elliptic {
+            sys::mjtCone_mjCONE_ELLIPTIC
+        } else {
+            sys::mjtCone_mjCONE_PYRAMIDAL
+        } as i32;
+    }
+
+    /// The constraint solver's tolerance: it stops when the cost improves by less.
+    pub fn solver_tolerance(&self) -> f64 {
+        self.raw().opt.tolerance
+    }
+    pub fn set_solver_tolerance(&mut self, tolerance: f64) {
+        self.raw_mut().opt.tolerance = tolerance;
+    }
     /// Bytes of arena (contacts, constraints, scratch) each data block made from this model
     /// gets: the MJCF's `<size memory="..."/>` until changed.
     pub fn arena_bytes(&self) -> usize {

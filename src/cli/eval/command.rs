@@ -7,6 +7,7 @@ use clap::Subcommand;
 
 use super::gait::{self, GaitArgs};
 use super::levels::{self, LevelsArgs};
+use super::sim2sim::{self, Sim2SimArgs};
 use super::stairs::{self, StairsArgs};
 use super::terrain::{self, TerrainEvalArgs};
 
@@ -24,6 +25,11 @@ pub enum EvalCommand {
     /// Success per terrain type and level of a preset (default terrains/curriculum.toml):
     /// trials from every tile centre, a table and a heat map. The last line is a JSON object.
     Terrain(TerrainEvalArgs),
+    /// The stair test and velocity tracking under physics the policy never trained on (sim dt
+    /// 0.002 s, elliptic cones, friction 0.3 and 1.5, a 3 kg payload, motor strength 0.8,
+    /// 20 ms observation latency) against the training physics. The last line is a JSON
+    /// object.
+    Sim2sim(Sim2SimArgs),
     /// Terrain level against iteration from training runs' metrics.csv: per type for one run,
     /// each run's mean for several; a table and a PNG. The last line is a JSON object.
     Levels(LevelsArgs),
@@ -36,5 +42,6 @@ pub fn run(cmd: EvalCommand) -> anyhow::Result<ExitCode> {
         EvalCommand::Stairs(args) => stairs::run(args),
         EvalCommand::Terrain(args) => terrain::run(args),
         EvalCommand::Levels(args) => levels::run(args),
+        EvalCommand::Sim2sim(args) => sim2sim::run(args),
     }
 }

@@ -20,16 +20,38 @@ pub fn trial_env(
     batch: usize,
     threads: usize,
 ) -> anyhow::Result<VecEnv> {
-    let mut cfg = evaluation_config(&source.env);
-    cfg.num_envs = if source.policy.is_memoryless() {
+    let cfg = evaluation_config(&source.env);
+    let memoryless = source.policy.is_memoryless();
+    trial_env_with(
+        &source.robot_config,
+        &source.name,
+        cfg,
+        memoryless,
+        terrain,
+        batch,
+        threads,
+    )
+}
+
+/// [`trial_env`] for the robot `robot_config` from the evaluation config `cfg`; `memoryless`:
+/// whether the driven policy (named `name` in errors) may act for many envs in turn.
+pub fn trial_env_with(
+    robot_config: &Path,
+    name: &str,
+    mut cfg: crate::env::EnvConfig,
+    memoryless: bool,
+    terrain: &Path,
+    batch: usize,
+    threads: usize,
+) -> anyhow::Result<VecEnv> {
+    cfg.num_envs = if memoryless {
         batch.clamp(1, MAX_BATCH)
     } else {
         1
     };
-    VecEnv::new(&source.robot_config, Some(terrain), cfg, threads).with_context(|| {
+    VecEnv::new(robot_config, Some(terrain), cfg, threads).with_context(|| {
         format!(
-            "building the evaluation env for {} on {}",
-            source.name,
+            "building the evaluation env for {name} on {}",
             terrain.display()
         )
     })
