@@ -123,11 +123,16 @@ fn eval_stairs_have_fixed_risers() {
         assert_eq!(tile.kind, TerrainType::StairsStraight);
         assert!((tile.value - want).abs() < 1e-12);
         let t = g.tile_samples(level, 0);
+        let landing = g.spec().landing_cells;
+        assert!((landing as f64 * h - 1.0).abs() < 1e-9, "a 1.0 m top landing");
         for m in [0, n / 3, n - 1] {
-            // From the centre outward the robot climbs: from the -x edge inward, risers fall.
-            let line: Vec<f32> = t[m * n..m * n + n / 2 + 1].to_vec();
+            // From the centre outward the robot climbs: from the -x edge inward, past the flat
+            // top landing, risers fall.
+            let top = t[m * n];
+            assert!(t[m * n..m * n + landing].iter().all(|&z| z == top));
+            let line: Vec<f32> = t[m * n + landing..m * n + n / 2 + 1].to_vec();
             let count = check_stairs_line(&line, -want, tread, h, &format!("eval {want}"));
-            assert_eq!(count, 10, "(8 - 2) / 2 / 0.3 = 10 risers each way");
+            assert_eq!(count, 10, "((10 - 2) / 2 - 1.0) / 0.3 = 10 risers each way");
         }
         assert_eq!(tile.origin[2], 0.0, "landing at height 0");
     }

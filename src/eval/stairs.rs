@@ -107,13 +107,14 @@ pub struct StairTile {
 
 impl StairTile {
     /// The geometry `straight_stairs` (src/terrain/generate.rs) gives a tile: risers every
-    /// `step_cells` from the platform outward, the top tread `step_cells` wide at the tile's x
-    /// edge. MuJoCo joins two samples by a ramp one cell wide, so each flat tread starts one
-    /// sample after its riser.
+    /// `step_cells` from the platform outward, the top tread `step_cells + landing_cells` wide
+    /// at the tile's x edge. MuJoCo joins two samples by a ramp one cell wide, so each flat
+    /// tread starts one sample after its riser.
     pub fn new(spec: &GridSpec, tile: &Tile) -> StairTile {
         let (n, w, h) = (spec.tile_cells, spec.step_cells, spec.horizontal_scale);
-        let risers = (n - spec.platform_cells) / 2 / w;
-        let inner = risers * w;
+        let landing = spec.landing_cells;
+        let risers = ((n - spec.platform_cells) / 2 - landing) / w;
+        let inner = risers * w + landing;
         let x0 = tile.corner[0];
         StairTile {
             level: tile.level,
@@ -121,7 +122,7 @@ impl StairTile {
             centre_y: tile.origin[1],
             platform_x: [x0 + (inner as f64) * h, x0 + ((n - inner) as f64) * h],
             low_edge_x: x0,
-            top_tread_x: x0 + ((n - w + 1) as f64) * h,
+            top_tread_x: x0 + ((n - w - landing + 1) as f64) * h,
             risers,
         }
     }
@@ -518,21 +519,22 @@ mod tests {
             let y = t.centre_y;
             let z = |x: f64| grid.height(x, y);
             let x0 = t.low_edge_x;
-            // 8 m tile: a 2 m platform at 3..5 m, ten 0.30 m treads each way.
-            assert!((t.platform_x[0] - (x0 + 3.0)).abs() < 1e-9);
-            assert!((t.platform_x[1] - (x0 + 5.0)).abs() < 1e-9);
+            // 10 m tile: a 2 m platform at 4..6 m, ten 0.30 m treads each way, then a 1.0 m
+            // landing beside the top tread: the top is 1.3 m wide.
+            assert!((t.platform_x[0] - (x0 + 4.0)).abs() < 1e-9);
+            assert!((t.platform_x[1] - (x0 + 6.0)).abs() < 1e-9);
             assert_eq!(t.risers, 10);
-            assert!(z(x0 + 4.0).abs() < 1e-6 && z(t.platform_x[1]).abs() < 1e-6);
+            assert!(z(x0 + 5.0).abs() < 1e-6 && z(t.platform_x[1]).abs() < 1e-6);
             assert!(z(t.platform_x[0]).abs() < 1e-6);
-            // The top tread is ten risers up, flat from its first sample to the edge.
+            // The top is ten risers up, flat from its first sample to the edge.
             let top = 10.0 * t.riser_m;
-            for x in [t.top_tread_x, x0 + 7.9, x0 + 0.01, x0 + 0.27] {
+            for x in [t.top_tread_x, x0 + 9.9, x0 + 0.01, x0 + 1.27] {
                 assert!((z(x) - top).abs() < 1e-5, "x {x}: {} vs {top}", z(x));
             }
-            // One sample before the top tread lies the tread below.
+            // One sample before the top lies the tread below.
             assert!((z(t.top_tread_x - 0.025) - 9.0 * t.riser_m).abs() < 1e-5);
             let up = t.flight(Direction::Up, 0.3, 0.05);
-            assert!((up.goal_x - (x0 + 7.725)).abs() < 1e-9 && up.start_x == x0 + 4.0);
+            assert!((up.goal_x - (x0 + 8.725)).abs() < 1e-9 && up.start_x == x0 + 5.0);
             let down = t.flight(Direction::Down, 0.3, 0.05);
             assert!((down.start_x - (x0 + 0.35)).abs() < 1e-9);
             assert_eq!(down.goal_x, t.platform_x[0]);

@@ -100,10 +100,15 @@ pub fn riser_profile(
     let h = grid.scale();
     let w = grid.spec().step_cells as f64 * h;
     let (x_edge, y) = match tile.kind {
-        // Pyramid and straight stairs: the first riser is one tread in from the tile's -x edge.
-        TerrainType::StairsUp | TerrainType::StairsDown | TerrainType::StairsStraight => {
+        // Pyramid stairs: the first riser is one tread in from the tile's -x edge; straight
+        // stairs add their top landing.
+        TerrainType::StairsUp | TerrainType::StairsDown => {
             (tile.corner[0] + w, tile.origin[1] + 0.37 * h)
         }
+        TerrainType::StairsStraight => (
+            tile.corner[0] + w + grid.spec().landing_cells as f64 * h,
+            tile.origin[1] + 0.37 * h,
+        ),
         _ => return Ok(None),
     };
     let mut data = Data::new(model);

@@ -51,7 +51,7 @@ pub struct TerrainConfig {
     /// Pyramid stairs, platform on top.
     pub stairs_down: StairParams,
     /// Straight stairs climbing away from a landing in +-x.
-    pub stairs_straight: StairParams,
+    pub stairs_straight: StraightStairParams,
     /// Egg-crate waves.
     pub waves: WaveParams,
     /// Random blocks.
@@ -79,7 +79,7 @@ impl Default for TerrainConfig {
             rough_slope: RoughSlopeParams::default(),
             stairs_up: StairParams::default(),
             stairs_down: StairParams::default(),
-            stairs_straight: StairParams::default(),
+            stairs_straight: StraightStairParams::default(),
             waves: WaveParams::default(),
             discrete: DiscreteParams::default(),
             curriculum: CurriculumConfig::default(),
@@ -195,6 +195,27 @@ impl Default for StairParams {
     }
 }
 
+/// Straight stairs: the riser height per level, and how wide the top of each flight is.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct StraightStairParams {
+    /// Riser height at level 0 and at the top level, m.
+    pub height: [f64; 2],
+    /// Flat ground at the top of each flight, between its last riser and the tile's x edge, m,
+    /// besides the top tread itself (0: the flight's last tread is its top, the tile edge right
+    /// behind it). Risers fill what is left between the central platform and this landing.
+    pub landing: f64,
+}
+
+impl Default for StraightStairParams {
+    fn default() -> Self {
+        StraightStairParams {
+            height: [0.05, 0.20],
+            landing: 0.0,
+        }
+    }
+}
+
 /// Waves `A sin(2 pi u / wavelength) sin(2 pi v / wavelength)` in tile coordinates (u, v):
 /// zero on the tile edges, peaks +-A, a saddle at the tile centre.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -257,6 +278,8 @@ pub struct GridSpec {
     pub border_cells: usize,
     pub platform_cells: usize,
     pub step_cells: usize,
+    /// The straight stairs' top landing, cells (besides the top tread).
+    pub landing_cells: usize,
     pub noise_step_cells: usize,
     pub rough_noise: f64,
     pub wavelength: f64,
@@ -392,6 +415,16 @@ impl TerrainConfig {
                 format!(
                     "{} m leaves no room for one step between the platform and the tile edge",
                     self.step_width
+                ),
+            ));
+        }
+        let landing_cells = cells("stairs_straight.landing", self.stairs_straight.landing, 0)?;
+        if (tile_cells - platform_cells) / 2 < landing_cells + step_cells {
+            return Err(bad(
+                "stairs_straight.landing",
+                format!(
+                    "{} m leaves no room for one step between the platform and the landing",
+                    self.stairs_straight.landing
                 ),
             ));
         }
@@ -542,6 +575,7 @@ impl TerrainConfig {
             border_cells,
             platform_cells,
             step_cells,
+            landing_cells,
             noise_step_cells,
             rough_noise: self.rough_slope.noise,
             wavelength: wl,

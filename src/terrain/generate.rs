@@ -112,13 +112,15 @@ fn pyramid_stairs(spec: &GridSpec, step: f64, out: &mut [f32]) {
 }
 
 /// Stairs along x only: a landing at height 0 in the middle, risers of `step` climbing toward
-/// both x edges every `step_cells`, constant along y.
+/// both x edges every `step_cells`, constant along y; the top tread of each flight is
+/// `step_cells + landing_cells` wide.
 fn straight_stairs(spec: &GridSpec, step: f64, out: &mut [f32]) {
     let n = spec.tile_cells;
     let w = spec.step_cells;
-    let rings = ramp_cells(spec) / w;
+    let landing = spec.landing_cells;
+    let rings = (ramp_cells(spec) - landing) / w;
     for k in 0..n {
-        let ring = (edge_distance(k, n) / w).min(rings);
+        let ring = (edge_distance(k, n).saturating_sub(landing) / w).min(rings);
         let z = ((rings - ring) as f64 * step) as f32;
         for m in 0..n {
             out[m * n + k] = z;
