@@ -45,8 +45,9 @@ fn reset_at_places_the_base_where_asked_facing_the_asked_yaw() {
         HeightGrid::generate(&TerrainConfig::from_path(Path::new(STAIRS)).unwrap(), 0).unwrap();
     let robot = env.robot();
     let (spawn, radius) = (robot.spawn_height, robot.foot_radii[0]);
-    // Level 1 (15 cm risers): on the -x flight's second tread, turned 0.7 rad left.
-    let (x, y, yaw) = (8.0 + 0.45, 4.3, 0.7);
+    // Level 1 (15 cm risers, the tile from x = 10 m): on the -x flight's first tread below
+    // its 1.3 m top landing, turned 0.7 rad left.
+    let (x, y, yaw) = (10.0 + 1.45, 4.3, 0.7);
     let ground = grid.height(x, y);
     assert!(
         (ground - 9.0 * 0.15).abs() < 1e-5,
@@ -91,9 +92,9 @@ fn reset_at_places_the_base_where_asked_facing_the_asked_yaw() {
     let want = s.base_pos[2] - grid.height(px, py);
     let got = row[span.offset + ahead] as f64;
     assert!((got - want).abs() < 1e-4, "scan ahead {got} vs {want}");
-    // Env 0 was left alone: still at its curriculum spawn (level 0's centre), yaw 0.
+    // Env 0 was left alone: still at its curriculum spawn (level 0's centre, x = 5 m), yaw 0.
     let s0 = env.state(0);
-    assert!((s0.base_pos[0] - 4.0).abs() < 1e-9 && s0.yaw.abs() < 1e-9);
+    assert!((s0.base_pos[0] - 5.0).abs() < 1e-9 && s0.yaw.abs() < 1e-9);
 }
 
 #[test]

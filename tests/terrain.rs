@@ -124,7 +124,10 @@ fn eval_stairs_have_fixed_risers() {
         assert!((tile.value - want).abs() < 1e-12);
         let t = g.tile_samples(level, 0);
         let landing = g.spec().landing_cells;
-        assert!((landing as f64 * h - 1.0).abs() < 1e-9, "a 1.0 m top landing");
+        assert!(
+            (landing as f64 * h - 1.0).abs() < 1e-9,
+            "a 1.0 m top landing"
+        );
         for m in [0, n / 3, n - 1] {
             // From the centre outward the robot climbs: from the -x edge inward, past the flat
             // top landing, risers fall.
