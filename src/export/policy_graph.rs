@@ -80,10 +80,9 @@ impl ActorGraphSpec<'_> {
         let obs = g.node("Clip", &[&raw, &lo, &hi], &[], Some("obs_clipped"));
         let acts = self.hidden_activation;
         let mut state_out = None;
-        let mean = match &self.nets {
-            PolicyNets::Mlp { params } => {
-                mlp(&mut g, params, "actor", &obs, acts, self.output_activation)
-            }
+        // Each kind builds the low-level net's input; `actor.*` then acts on it.
+        let (params, low_in) = match &self.nets {
+            PolicyNets::Mlp { params } => (*params, obs),
             PolicyNets::Encoded {
                 params,
                 terrain,
@@ -93,30 +92,12 @@ impl ActorGraphSpec<'_> {
                 let ie = columns(&mut g, &obs, *terrain, "terrain_input");
                 let sp = columns(&mut g, &obs, *privileged, "privileged_input");
                 let op = columns(&mut g, &obs, *proprio, "proprio_input");
-                let le = mlp(
-                    &mut g,
-                    params,
-                    "terrain_encoder",
-                    &ie,
-                    acts,
-                    Activation::Identity,
-                );
-                let lp = mlp(
-                    &mut g,
-                    params,
-                    "privileged_encoder",
-                    &sp,
-                    acts,
-                    Activation::Identity,
-                );
-                let low_in = concat(&mut g, &[&le, &lp, &op], 1, "low_level_input");
-                mlp(
-                    &mut g,
-                    params,
-                    "actor",
-                    &low_in,
-                    acts,
-                    self.output_activation,
+                let linear = Activation::Identity;
+                let le = mlp(&mut g, params, "terrain_encoder", &ie, acts, linear);
+                let lp = mlp(&mut g, params, "privileged_encoder", &sp, acts, linear);
+                (
+                    *params,
+                    concat(&mut g, &[&le, &lp, &op], 1, "low_level_input"),
                 )
             }
             PolicyNets::Student {
@@ -136,17 +117,20 @@ impl ActorGraphSpec<'_> {
                 state_out = Some((h_out, c_out, state));
                 let latent = mlp(&mut g, params, "latent", &top, acts, Activation::Identity);
                 let op = columns(&mut g, &obs, *proprio, "proprio_input");
-                let low_in = concat(&mut g, &[&latent, &op], 1, "low_level_input");
-                mlp(
-                    &mut g,
-                    params,
-                    "actor",
-                    &low_in,
-                    acts,
-                    self.output_activation,
+                (
+                    *params,
+                    concat(&mut g, &[&latent, &op], 1, "low_level_input"),
                 )
             }
         };
+        let mean = mlp(
+            &mut g,
+            params,
+            "actor",
+            &low_in,
+            acts,
+            self.output_activation,
+        );
         let act_dims = [BATCH, Dim::Fixed(n_act)];
         g.output(&mean, ACTIONS, &act_dims, "mean action, in action units");
         let lo = g.constant("action_clip_min", &[], &[-self.clip_actions]);
