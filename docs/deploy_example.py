@@ -22,8 +22,8 @@ def main():
     ap.add_argument("--expect", help="JSON list: the actions the first step must give")
     args = ap.parse_args()
 
-    session = ort.InferenceSession(args.model, providers=["CPUExecutionProvider"])
-    props = session.get_modelmeta().custom_metadata_map
+    runtime = ort.InferenceSession(args.model, providers=["CPUExecutionProvider"])
+    props = runtime.get_modelmeta().custom_metadata_map
     meta = {k[len("gaitforge."):]: v for k, v in props.items() if k.startswith("gaitforge.")}
     slots = json.loads(meta["observation_slots"])
     joints = json.loads(meta["joints"])
@@ -38,16 +38,16 @@ def main():
     last_action = [i for i, s in enumerate(slots) if s.startswith("last_action[")]
 
     feeds = {"obs": obs}
-    recurrent = "h_in" in [i.name for i in session.get_inputs()]
+    recurrent = "h_in" in [i.name for i in runtime.get_inputs()]
     if recurrent:
         shape = (int(meta["lstm_layers"]), 1, int(meta["lstm_hidden"]))
         feeds["h_in"] = np.zeros(shape, dtype=np.float32)  # zeros at an episode's start
         feeds["c_in"] = np.zeros(shape, dtype=np.float32)
 
-    names = [o.name for o in session.get_outputs()]
+    names = [o.name for o in runtime.get_outputs()]
     first = None
     for step in range(3):
-        out = dict(zip(names, session.run(None, feeds)))
+        out = dict(zip(names, runtime.run(None, feeds)))
         actions, targets = out["actions"][0], out["joint_targets"][0]
         if first is None:
             first = actions.copy()
