@@ -40,21 +40,22 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let actor = ExportableActor::load(&args.policy)?;
     let bytes = actor.write_onnx(&args.onnx)?;
     let state = actor
-        .lstm
+        .shape
+        .lstm()
         .map(|(l, h)| format!(", h_in / c_in [{l}, batch, {h}] -> h_out / c_out"))
         .unwrap_or_default();
     eprintln!(
         "wrote {} ({} actor, {bytes} bytes): obs [batch, {}]{state} -> actions, joint_targets \
          [batch, {}]",
         args.onnx.display(),
-        actor.kind.name(),
+        actor.shape.name(),
         actor.obs_range.len(),
         actor.robot.dof(),
     );
     let mut summary = json!({
         "onnx": args.onnx.display().to_string(),
         "policy": actor.file.display().to_string(),
-        "kind": actor.kind.name(),
+        "kind": actor.shape.name(),
         "bytes": bytes,
         "obs_size": actor.obs_range.len(),
         "actions": actor.robot.dof(),

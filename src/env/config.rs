@@ -361,6 +361,18 @@ impl Default for TerminationConfig {
     }
 }
 
+impl EnvConfig {
+    /// The joint-target offset per unit action these envs use for a robot whose TOML says
+    /// `robot_scale`: `action_scale` when set, else the robot's.
+    pub fn action_scale_for(&self, robot_scale: f64) -> f64 {
+        if self.action_scale > 0.0 {
+            self.action_scale
+        } else {
+            robot_scale
+        }
+    }
+}
+
 impl Validate for EnvConfig {
     fn validate(&self) -> Result<(), InvalidValue> {
         check::count("num_envs", self.num_envs, 1..=MAX_ENVS)?;

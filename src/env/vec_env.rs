@@ -194,9 +194,7 @@ impl VecEnv {
         if let Some(notice) = robot.set_timestep(cfg.sim_dt) {
             eprintln!("{notice}");
         }
-        if cfg.action_scale > 0.0 {
-            robot.config.action_scale = cfg.action_scale;
-        }
+        robot.config.action_scale = cfg.action_scale_for(robot.config.action_scale);
         cfg.solver.apply(&mut robot.model);
         let dr = &cfg.randomization;
         if robot.drives_servos()

@@ -15,7 +15,8 @@ use tract_onnx::pb;
 
 pub use fidelity::{FidelityReport, JointTargets, compare_on_rollout};
 pub use onnx_actor::{OnnxActor, OnnxStep};
-use policy_graph::{ActorGraphSpec, PolicyNets};
+use policy_graph::ActorGraphSpec;
+pub use policy_graph::ActorShape;
 
 use crate::checkpoint::load_metadata;
 use crate::env::{EnvConfig, ObsLayout};
@@ -28,30 +29,10 @@ use crate::train::distill::{STUDENT_KIND, load_student_policy, read_student_meta
 /// The prefix of every metadata key gaitforge writes into an ONNX file.
 pub const META_PREFIX: &str = "gaitforge.";
 
-/// What kind of actor a checkpoint holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ActorKind {
-    /// One MLP on the observation (stage 1).
-    Mlp,
-    /// Encoders and a low-level net (the stage-2 teacher).
-    Teacher,
-    /// The LSTM student (`gaitforge distill`).
-    Student,
-}
-
-impl ActorKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            ActorKind::Mlp => "mlp",
-            ActorKind::Teacher => "teacher",
-            ActorKind::Student => "student",
-        }
-    }
-}
-
 /// A checkpoint's actor, loaded for export.
 pub struct ExportableActor {
-    pub kind: ActorKind,
+    /// Its networks, with slices relative to `obs_range.start`.
+    pub shape: ActorShape,
     pub file: PathBuf,
     params: ParamStore,
     /// The slice of the env's actor observation the graph reads (all of it but for a student,
@@ -59,12 +40,8 @@ pub struct ExportableActor {
     pub obs_range: std::ops::Range<usize>,
     /// Names of the slots in `obs_range`.
     pub obs_slots: Vec<String>,
-    /// (layers, hidden) of a student's LSTM.
-    pub lstm: Option<(usize, usize)>,
     hidden_activation: Activation,
     output_activation: Activation,
-    /// Network slices, relative to `obs_range.start`.
-    slices: Vec<ObsSlice>,
     pub env: EnvConfig,
     pub robot: Robot,
 }
@@ -81,22 +58,21 @@ impl ExportableActor {
         let cfg = policy.config();
         let robot = load_robot(&file, &cfg.robot, &cfg.env)?;
         let layout = policy.layout();
-        let (kind, slices) = match &cfg.policy.encoders {
-            None => (ActorKind::Mlp, vec![]),
-            Some(enc) => (
-                ActorKind::Teacher,
-                vec![enc.terrain.input, enc.privileged.input, enc.proprio],
-            ),
+        let shape = match &cfg.policy.encoders {
+            None => ActorShape::Mlp,
+            Some(enc) => ActorShape::Teacher {
+                terrain: enc.terrain.input,
+                privileged: enc.privileged.input,
+                proprio: enc.proprio,
+            },
         };
         Ok(ExportableActor {
-            kind,
+            shape,
             params: policy.actor_critic().params.clone(),
             obs_range: 0..layout.size,
             obs_slots: slot_names(layout, 0..layout.size),
-            lstm: None,
             hidden_activation: cfg.policy.activation,
             output_activation: cfg.policy.actor_output_activation,
-            slices,
             env: cfg.env.clone(),
             robot,
             file,
@@ -116,13 +92,16 @@ impl ExportableActor {
             len: x.len,
         };
         Ok(ExportableActor {
-            kind: ActorKind::Student,
+            shape: ActorShape::Student {
+                memory_input: shift(mi),
+                proprio: shift(pr),
+                layers: student.memory.num_layers(),
+                hidden: student.memory.hidden(),
+            },
             obs_slots: slot_names(&state.observation_layout, range.clone()),
             obs_range: range,
-            lstm: Some((student.memory.num_layers(), student.memory.hidden())),
             hidden_activation: s.activation,
             output_activation: s.low_level_output_activation,
-            slices: vec![shift(mi), shift(pr)],
             params: student.params.clone(),
             env: state.env.clone(),
             robot,
@@ -132,30 +111,10 @@ impl ExportableActor {
 
     /// The ONNX model: graph, opset and metadata.
     pub fn to_onnx(&self) -> pb::ModelProto {
-        let params = &self.params;
-        let nets = match (self.kind, self.slices.as_slice()) {
-            (ActorKind::Mlp, _) => PolicyNets::Mlp { params },
-            (ActorKind::Teacher, &[terrain, privileged, proprio]) => PolicyNets::Encoded {
-                params,
-                terrain,
-                privileged,
-                proprio,
-            },
-            (ActorKind::Student, &[memory_input, proprio]) => {
-                let (layers, hidden) = self.lstm.expect("a student has an LSTM");
-                PolicyNets::Student {
-                    params,
-                    memory_input,
-                    proprio,
-                    layers,
-                    hidden,
-                }
-            }
-            _ => unreachable!("slices are set with the kind"),
-        };
         let r = &self.robot.config;
         let spec = ActorGraphSpec {
-            nets,
+            shape: self.shape,
+            params: &self.params,
             obs_dim: self.obs_range.len(),
             obs_clip: self.env.obs.clip as f32,
             hidden_activation: self.hidden_activation,
@@ -174,7 +133,7 @@ impl ExportableActor {
             producer_version: env!("CARGO_PKG_VERSION").into(),
             doc_string: format!(
                 "gaitforge {} actor exported from {}",
-                self.kind.name(),
+                self.shape.name(),
                 self.file.display()
             ),
             graph: Some(spec.build()),
@@ -195,7 +154,7 @@ impl ExportableActor {
         let r = &self.robot.config;
         let policy_dt = self.env.sim_dt * self.env.decimation as f64;
         let mut m = vec![
-            ("kind", self.kind.name().to_string()),
+            ("kind", self.shape.name().to_string()),
             ("source", self.file.display().to_string()),
             ("robot", r.name.clone()),
             ("observation_size", self.obs_range.len().to_string()),
@@ -215,7 +174,7 @@ impl ExportableActor {
             ("decimation", self.env.decimation.to_string()),
             ("policy_dt", policy_dt.to_string()),
         ];
-        if let Some((layers, hidden)) = self.lstm {
+        if let Some((layers, hidden)) = self.shape.lstm() {
             m.push(("lstm_layers", layers.to_string()));
             m.push(("lstm_hidden", hidden.to_string()));
         }
@@ -236,7 +195,8 @@ impl ExportableActor {
 
     /// The exported file run by tract, reading the same slice of the env's observation.
     pub fn runtime(&self, onnx: &Path) -> anyhow::Result<OnnxActor> {
-        OnnxActor::load(onnx, self.obs_range.clone(), self.lstm, self.robot.dof())
+        let lstm = self.shape.lstm();
+        OnnxActor::load(onnx, self.obs_range.clone(), lstm, self.robot.dof())
     }
 }
 
@@ -246,9 +206,7 @@ fn load_robot(file: &Path, robot: &str, env: &EnvConfig) -> anyhow::Result<Robot
         .with_context(|| format!("{}: the robot it was trained on", file.display()))?;
     let mut r = Robot::load(&path)
         .with_context(|| format!("{}: the robot it was trained on", file.display()))?;
-    if env.action_scale > 0.0 {
-        r.config.action_scale = env.action_scale;
-    }
+    r.config.action_scale = env.action_scale_for(r.config.action_scale);
     Ok(r)
 }
 

@@ -26,22 +26,22 @@ pub const C_OUT: &str = "c_out";
 
 const BATCH: Dim = Dim::Named("batch");
 
-/// The networks of a policy, as their parameter names and slices say.
-pub enum PolicyNets<'a> {
+/// Which networks an actor has, as its parameter names and slices say. Slices are of the
+/// graph's observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActorShape {
     /// One MLP `actor.*` on the whole observation (stage 1).
-    Mlp { params: &'a ParamStore },
+    Mlp,
     /// The stage-2 teacher: `terrain_encoder.*` and `privileged_encoder.*` on their slices of
     /// the observation, then `actor.*` on [l_e, l_p, proprio].
-    Encoded {
-        params: &'a ParamStore,
+    Teacher {
         terrain: ObsSlice,
         privileged: ObsSlice,
         proprio: ObsSlice,
     },
     /// The student: LSTM `memory.*` on `memory_input`, g_m `latent.*` on its last layer's
-    /// hidden state, `actor.*` on [latent, proprio]. Slices are of the graph's observation.
+    /// hidden state, `actor.*` on [latent, proprio].
     Student {
-        params: &'a ParamStore,
         memory_input: ObsSlice,
         proprio: ObsSlice,
         layers: usize,
@@ -49,9 +49,30 @@ pub enum PolicyNets<'a> {
     },
 }
 
+impl ActorShape {
+    /// `mlp`, `teacher` or `student`, as in the file's `gaitforge.kind`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ActorShape::Mlp => "mlp",
+            ActorShape::Teacher { .. } => "teacher",
+            ActorShape::Student { .. } => "student",
+        }
+    }
+
+    /// (layers, hidden) of a student's LSTM.
+    pub fn lstm(self) -> Option<(usize, usize)> {
+        match self {
+            ActorShape::Student { layers, hidden, .. } => Some((layers, hidden)),
+            _ => None,
+        }
+    }
+}
+
 /// Everything the graph computes besides the networks.
 pub struct ActorGraphSpec<'a> {
-    pub nets: PolicyNets<'a>,
+    pub shape: ActorShape,
+    /// The checkpoint's tensors, by their names.
+    pub params: &'a ParamStore,
     /// Observation size (the graph's `obs` input).
     pub obs_dim: usize,
     /// Observations are clipped to +-this before the networks, as the env does.
@@ -81,46 +102,39 @@ impl ActorGraphSpec<'_> {
         let acts = self.hidden_activation;
         let mut state_out = None;
         // Each kind builds the low-level net's input; `actor.*` then acts on it.
-        let (params, low_in) = match &self.nets {
-            PolicyNets::Mlp { params } => (*params, obs),
-            PolicyNets::Encoded {
-                params,
+        let params = self.params;
+        let low_in = match self.shape {
+            ActorShape::Mlp => obs,
+            ActorShape::Teacher {
                 terrain,
                 privileged,
                 proprio,
             } => {
-                let ie = columns(&mut g, &obs, *terrain, "terrain_input");
-                let sp = columns(&mut g, &obs, *privileged, "privileged_input");
-                let op = columns(&mut g, &obs, *proprio, "proprio_input");
+                let ie = columns(&mut g, &obs, terrain, "terrain_input");
+                let sp = columns(&mut g, &obs, privileged, "privileged_input");
+                let op = columns(&mut g, &obs, proprio, "proprio_input");
                 let linear = Activation::Identity;
                 let le = mlp(&mut g, params, "terrain_encoder", &ie, acts, linear);
                 let lp = mlp(&mut g, params, "privileged_encoder", &sp, acts, linear);
-                (
-                    *params,
-                    concat(&mut g, &[&le, &lp, &op], 1, "low_level_input"),
-                )
+                concat(&mut g, &[&le, &lp, &op], 1, "low_level_input")
             }
-            PolicyNets::Student {
-                params,
+            ActorShape::Student {
                 memory_input,
                 proprio,
                 layers,
                 hidden,
             } => {
-                let state = [Dim::Fixed(*layers), BATCH, Dim::Fixed(*hidden)];
+                let state = [Dim::Fixed(layers), BATCH, Dim::Fixed(hidden)];
                 let doc = "LSTM state [layers, batch, hidden]: zeros at the start of an \
                            episode, then the previous step's output";
                 let h_in = g.input(H_IN, &state, doc);
                 let c_in = g.input(C_IN, &state, doc);
-                let x = columns(&mut g, &obs, *memory_input, "memory_input");
-                let (top, h_out, c_out) = lstm(&mut g, params, &x, &h_in, &c_in, *layers, *hidden);
+                let x = columns(&mut g, &obs, memory_input, "memory_input");
+                let (top, h_out, c_out) = lstm(&mut g, params, &x, &h_in, &c_in, layers, hidden);
                 state_out = Some((h_out, c_out, state));
                 let latent = mlp(&mut g, params, "latent", &top, acts, Activation::Identity);
-                let op = columns(&mut g, &obs, *proprio, "proprio_input");
-                (
-                    *params,
-                    concat(&mut g, &[&latent, &op], 1, "low_level_input"),
-                )
+                let op = columns(&mut g, &obs, proprio, "proprio_input");
+                concat(&mut g, &[&latent, &op], 1, "low_level_input")
             }
         };
         let mean = mlp(

@@ -354,10 +354,7 @@ impl Model {
         self.raw_mut().opt.timestep = dt;
     }
 
-    /// Whether friction cones are elliptic (else pyramidal, MuJoCo's default).
-    pub fn elliptic_cones(&self) -> bool {
-        self.raw().opt.cone == sys::mjtCone_mjCONE_ELLIPTIC as i32
-    }
+    /// Elliptic friction cones, else pyramidal (MuJoCo's default).
     pub fn set_elliptic_cones(&mut self, elliptic: bool) {
         self.raw_mut().opt.cone = if elliptic {
             sys::mjtCone_mjCONE_ELLIPTIC
@@ -367,12 +364,10 @@ impl Model {
     }
 
     /// The constraint solver's tolerance: it stops when the cost improves by less.
-    pub fn solver_tolerance(&self) -> f64 {
-        self.raw().opt.tolerance
-    }
     pub fn set_solver_tolerance(&mut self, tolerance: f64) {
         self.raw_mut().opt.tolerance = tolerance;
     }
+
     /// Bytes of arena (contacts, constraints, scratch) each data block made from this model
     /// gets: the MJCF's `<size memory="..."/>` until changed.
     pub fn arena_bytes(&self) -> usize {

@@ -86,14 +86,10 @@ pub fn warm_start(source: &Path, env: &VecEnv, ac: &mut ActorCritic) -> anyhow::
         sources.len()
     );
     // The same joint targets under another action scale: the output layer times old / new.
-    let old_scale = match meta.config.env.action_scale {
-        s if s > 0.0 => s,
-        _ => {
-            RobotConfig::from_path(&robot_config_path(&meta.robot))
-                .with_context(ctx)?
-                .action_scale
-        }
-    };
+    let robot_scale = RobotConfig::from_path(&robot_config_path(&meta.robot))
+        .with_context(ctx)?
+        .action_scale;
+    let old_scale = meta.config.env.action_scale_for(robot_scale);
     let new_scale = env.robot().config.action_scale;
     if old_scale != new_scale {
         let ratio = (old_scale / new_scale) as f32;
