@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use gaitforge::cli::pipeline::PipelineConfig;
 use gaitforge::config::load_toml_with_overrides;
 use gaitforge::terrain::TerrainConfig;
 use gaitforge::train::TrainConfig;
@@ -303,6 +304,7 @@ fn files_in(dir: &str, ext: &str) -> Vec<PathBuf> {
 #[test]
 fn every_shipped_config_and_preset_passes() {
     let mut configs = files_in("configs", "toml");
+    configs.extend(files_in("configs/ablation", "toml"));
     for policy in std::fs::read_dir("policies").unwrap() {
         let resolved = policy.unwrap().path().join("config.toml");
         if resolved.is_file() {
@@ -311,8 +313,14 @@ fn every_shipped_config_and_preset_passes() {
     }
     assert!(configs.len() >= 4, "{configs:?}");
     for path in &configs {
-        // `*_student.toml` configure `gaitforge distill`; the others `gaitforge train`.
-        let checked = if path.to_string_lossy().ends_with("_student.toml") {
+        // `*_student.toml` and the resolved config of a `*_student` policy configure
+        // `gaitforge distill`; the others `gaitforge train`.
+        let student = path.to_string_lossy().ends_with("_student.toml")
+            || path
+                .parent()
+                .and_then(|d| d.file_name())
+                .is_some_and(|d| d.to_string_lossy().ends_with("_student"));
+        let checked = if student {
             load_toml_with_overrides::<DistillConfig>(path, &[]).map(drop)
         } else {
             load_toml_with_overrides::<TrainConfig>(path, &[]).map(drop)
@@ -323,6 +331,21 @@ fn every_shipped_config_and_preset_passes() {
             path.display(),
             checked.unwrap_err()
         );
+    }
+    // The pipeline configs, and the stage configs they name.
+    let pipelines = files_in("configs/pipeline", "toml");
+    assert!(!pipelines.is_empty());
+    for path in &pipelines {
+        let p: PipelineConfig = load_toml_with_overrides(path, &[])
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for stage in [&p.stage1, &p.stage2, &p.distill] {
+            assert!(
+                Path::new(&stage.config).is_file(),
+                "{}: {}",
+                path.display(),
+                stage.config
+            );
+        }
     }
     let presets = files_in("terrains", "toml");
     assert!(presets.len() >= 3, "{presets:?}");

@@ -137,3 +137,41 @@ fn a_stage1_policy_is_refused_as_teacher() {
     assert!(err.contains("hexapod_stage1"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `start_levels = "teacher"`: the student's envs begin at the levels the teacher's envs had
+/// reached, mapped by position when the env counts differ (student env j takes teacher env
+/// j x 8 / 4).
+#[test]
+fn a_student_starts_where_its_teacher_left_the_curriculum() {
+    use gaitforge::train::read_training_metadata;
+
+    // A teacher whose 8 envs start at random levels 0 or 1.
+    let terrain = common::tiny_terrain("levels", "[curriculum]\nmax_initial_level = 1\n");
+    let teacher = common::tiny_teacher_on("levels", &terrain);
+    let taught = read_training_metadata(&teacher.join(CHECKPOINT_FILE))
+        .unwrap()
+        .curriculum
+        .unwrap();
+    assert!(
+        taught.levels.contains(&0) && taught.levels.contains(&1),
+        "the test needs both levels: {:?}",
+        taught.levels
+    );
+
+    let mut student = tiny(&teacher, 1, 2);
+    student.num_envs = 4;
+    // No episode ends within the iteration, so no env changes level during it.
+    student.random_initial_episode_progress = false;
+    let dir = temp("levels-student");
+    distill(&student, &dir, &quiet(false), &AtomicBool::new(false)).unwrap();
+    let started = read_student_metadata(&dir.join(CHECKPOINT_FILE))
+        .unwrap()
+        .curriculum
+        .unwrap();
+    let expected: Vec<u16> = (0..4).map(|j| taught.levels[j * 8 / 4]).collect();
+    assert_eq!(started.levels, expected);
+    for d in [dir, teacher] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+    std::fs::remove_file(terrain).unwrap();
+}

@@ -143,9 +143,83 @@ fn a_student_exports_with_its_memory_as_inputs_and_outputs() {
     eprintln!("teacher: {report:?}");
     assert_eq!(teacher_actor.obs_range, 0..292);
     assert!(report.max_action_diff <= TOLERANCE, "{report:?}");
+    weights_only_student(&student, &teacher, &dir);
     for d in [dir, student, teacher, teacher_dir] {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+/// `export --weights`: the student without Adam's moments, a third of the checkpoint, acts
+/// bit for bit as the checkpoint; a resume from it and a teacher's `--weights` are refused.
+fn weights_only_student(student: &Path, teacher: &Path, dir: &Path) {
+    let export = |policy: &Path, out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_gaitforge"))
+            .args(["export", "--policy"])
+            .arg(policy)
+            .arg("--weights")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let run = temp("export-weights-run");
+    std::fs::create_dir_all(&run).unwrap();
+    let weights = run.join("checkpoint.safetensors");
+    let o = export(student, &weights);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let full = std::fs::metadata(student.join("checkpoint.safetensors"))
+        .unwrap()
+        .len();
+    let slim_bytes = std::fs::read(&weights).unwrap();
+    let slim = slim_bytes.len() as u64;
+    // The two moments are as large as the weights, so dropping them saves at least twice the
+    // weights' bytes (their names and shapes in the header as well).
+    let weight_bytes: u64 = safetensors::SafeTensors::deserialize(&slim_bytes)
+        .unwrap()
+        .tensors()
+        .iter()
+        .map(|(_, t)| t.data().len() as u64)
+        .sum();
+    assert!(full - slim >= 2 * weight_bytes, "{slim} bytes of {full}");
+
+    let mut a = checkpoint_source(student, None).unwrap();
+    let mut b = checkpoint_source(&weights, None).unwrap();
+    let mut env = a.evaluation_env(None).unwrap();
+    let n = env.num_actions();
+    let (mut x, mut y) = (vec![0f32; n], vec![0f32; n]);
+    for _ in 0..10 {
+        let obs = env.buffers.actor_obs.clone();
+        a.policy.act(&obs, &mut x);
+        b.policy.act(&obs, &mut y);
+        assert_eq!(
+            x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        env.step(&x);
+    }
+
+    for file in ["config.toml", "metrics.csv"] {
+        std::fs::copy(student.join(file), run.join(file)).unwrap();
+    }
+    let err = distill(
+        &tiny_student(teacher, 3, 2),
+        &run,
+        &quiet(true),
+        &AtomicBool::new(false),
+    )
+    .unwrap_err();
+    let err = format!("{err:#}");
+    assert!(
+        err.contains("weights only") && err.contains("checkpoint.safetensors"),
+        "{err}"
+    );
+
+    let o = export(teacher, &dir.join("teacher_weights.safetensors"));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("students"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(run).unwrap();
 }
 
 /// Runs `docs/deploy_example.py` on the exported file when onnxruntime is importable: it

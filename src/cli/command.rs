@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use super::{bench, distill, eval, export, play, record, robots, terrain, train};
+use super::{bench, distill, eval, export, pipeline, play, record, robots, terrain, train};
 
 /// gaitforge: natural, robust legged gaits on CPU (MuJoCo + PPO/AMP).
 #[derive(Debug, Parser)]
@@ -37,6 +37,10 @@ pub enum Command {
     /// Evaluate a policy; the last line is a JSON object.
     #[command(subcommand)]
     Eval(eval::EvalCommand),
+    /// The whole method in one resumable command: stage 1, record, stage 2, distill, then
+    /// eval stairs and eval gait on the student, each stage in its own folder (default: the
+    /// hexapod's). The last line is a JSON object.
+    Pipeline(pipeline::PipelineArgs),
 }
 
 /// Runs one parsed command line.
@@ -51,5 +55,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Play(args) => play::run(args),
         Command::Export(args) => export::run(args),
         Command::Eval(cmd) => eval::run(cmd),
+        Command::Pipeline(args) => pipeline::run(args),
     }
 }

@@ -7,7 +7,7 @@ use crate::env::VecEnv;
 
 use super::drive::Driver;
 use super::gait::{GaitMetrics, gait_metrics, tracking_rms};
-use super::measure::{default_contact_threshold, foot_contacts, measured_velocity};
+use super::measure::{contact_threshold, foot_contacts, measured_velocity};
 
 /// One command held for a while.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -175,11 +175,7 @@ pub fn eval_gait(
         .collect();
     let gait = robot.config.gait.name.clone();
     let name = robot.config.name.clone();
-    let threshold = if cfg.contact_threshold_n > 0.0 {
-        cfg.contact_threshold_n
-    } else {
-        default_contact_threshold(robot.model.total_mass())
-    };
+    let threshold = contact_threshold(cfg.contact_threshold_n, robot.model.total_mass());
     let mut trace = GaitTrace {
         dt,
         feet: feet.clone(),

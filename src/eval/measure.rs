@@ -27,3 +27,13 @@ pub fn foot_contacts(s: &RobotState, threshold: f64) -> Vec<bool> {
 pub fn default_contact_threshold(total_mass: f64) -> f64 {
     0.02 * total_mass * 9.81
 }
+
+/// The contact threshold a test uses: `configured` N when positive, else the default for a
+/// robot of `total_mass` kg ([`default_contact_threshold`]).
+pub fn contact_threshold(configured: f64, total_mass: f64) -> f64 {
+    if configured > 0.0 {
+        configured
+    } else {
+        default_contact_threshold(total_mass)
+    }
+}

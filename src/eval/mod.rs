@@ -3,6 +3,7 @@
 //! trials run on many envs at once (the stair and terrain tests), the gait metrics, and the
 //! figures.
 
+mod binomial;
 mod checkpoint_policy;
 mod drive;
 mod error;
@@ -13,15 +14,19 @@ mod heatmap;
 mod level_curves;
 mod march_policy;
 mod measure;
+mod paper_report;
 mod play;
 mod policy;
 mod record;
 mod sim2sim;
+mod sine_figure;
+mod sine_tracking;
 mod stairs;
 mod student_policy;
 mod terrain_eval;
 mod trials;
 
+pub use binomial::{Z95, wilson_interval};
 pub use checkpoint_policy::{CheckpointPolicy, CheckpointPolicyError, checkpoint_file};
 pub use drive::{Driver, StepOutcome, evaluation_config};
 pub use error::EvalError;
@@ -34,10 +39,19 @@ pub use level_curves::{
 };
 pub use march_policy::MarchPolicy;
 pub use measure::{default_contact_threshold, foot_contacts, measured_velocity};
+pub use paper_report::{
+    Claim, PaperRun, PaperSummary, Rate, SineSummary, Verdict, check_claims, is_tripod,
+    render_report,
+};
 pub use play::{PlayConfig, PlaySummary, play, rollout_frame};
-pub use policy::{FnPolicy, Policy, RecurrentState, ZeroPolicy};
+pub use policy::{BatchPolicy, FnPolicy, Policy, RecurrentState, ZeroPolicy};
 pub use record::{EXPERIENCE_SEQUENCE, RecordConfig, record_experience};
 pub use sim2sim::{DelayedObservation, Sim2SimRow, Sim2SimSetting, sim2sim_settings};
+pub use sine_figure::sine_signals_png;
+pub use sine_tracking::{
+    Oscillation, SineSegment, SineSegmentReport, SineTrace, SineTrackingConfig, SineTrackingReport,
+    eval_sine_tracking, highpass,
+};
 pub use stairs::{
     Direction, Flight, StairTile, StairsCell, StairsDiagram, StairsError, StairsEvalConfig,
     StairsGait, StairsReport, StairsSuccess, eval_stairs, stair_tiles,

@@ -7,7 +7,7 @@ use crate::env::VecEnv;
 use crate::log::{RolloutFrame, RolloutMeta, RolloutWriter};
 
 use super::drive::Driver;
-use super::measure::{default_contact_threshold, foot_contacts, measured_velocity};
+use super::measure::{contact_threshold, foot_contacts, measured_velocity};
 
 /// What to play.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,11 +86,7 @@ pub fn play(
 ) -> Result<PlaySummary, EvalError> {
     let dt = env.policy_dt();
     let robot = env.robot();
-    let threshold = if cfg.contact_threshold_n > 0.0 {
-        cfg.contact_threshold_n
-    } else {
-        default_contact_threshold(robot.model.total_mass())
-    };
+    let threshold = contact_threshold(cfg.contact_threshold_n, robot.model.total_mass());
     let [vx, vy, wz] = cfg.command;
     let meta = RolloutMeta {
         robot: robot.config.name.clone(),

@@ -35,6 +35,24 @@ pub trait Policy {
     fn is_memoryless(&self) -> bool {
         false
     }
+
+    /// For a policy with memory that can act for many envs at once: `envs` copies of it, each
+    /// with its own memory, starting cleared ([`BatchPolicy`]). `None` (the default) when it
+    /// cannot; a driver then runs its envs one at a time.
+    fn batch(&self, _envs: usize) -> Option<Box<dyn BatchPolicy>> {
+        None
+    }
+}
+
+/// A policy with memory acting for every env of a batch in one call, one memory per env: how
+/// trials on many envs drive the LSTM student ([`Policy::batch`]).
+pub trait BatchPolicy {
+    /// `actor_obs` `[envs, size]` -> `actions` `[envs, num_actions]`; advances every env's
+    /// memory.
+    fn act_all(&mut self, actor_obs: &[f32], actions: &mut [f32]);
+
+    /// Clears env `i`'s memory: a new episode or trial starts there.
+    fn reset_env(&mut self, i: usize);
 }
 
 /// A recurrent policy's memory between steps: an LSTM's hidden and cell states, each

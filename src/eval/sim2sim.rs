@@ -4,7 +4,9 @@
 
 use serde::Serialize;
 
-use super::{Policy, RecurrentState};
+use std::collections::VecDeque;
+
+use super::{BatchPolicy, Policy, RecurrentState};
 use crate::env::{ConeChoice, EnvConfig, ObsLayout, RandomizationConfig};
 
 /// One physics setting.
@@ -131,7 +133,7 @@ pub fn sim2sim_settings() -> Vec<Sim2SimSetting> {
 pub struct DelayedObservation<'a> {
     inner: &'a mut dyn Policy,
     delay: usize,
-    queue: std::collections::VecDeque<Vec<f32>>,
+    queue: VecDeque<Vec<f32>>,
 }
 
 impl<'a> DelayedObservation<'a> {
@@ -173,6 +175,49 @@ impl Policy for DelayedObservation<'_> {
     /// Holds observations from step to step: never memoryless, even when `delay` is 0.
     fn is_memoryless(&self) -> bool {
         false
+    }
+
+    /// Batched when the inner policy is.
+    fn batch(&self, envs: usize) -> Option<Box<dyn BatchPolicy>> {
+        let inner = self.inner.batch(envs)?;
+        Some(Box::new(DelayedBatch {
+            inner,
+            delay: self.delay,
+            queues: vec![VecDeque::new(); envs],
+            seen: Vec::new(),
+        }))
+    }
+}
+
+/// [`DelayedObservation`] over a batch: one queue of observations per env.
+struct DelayedBatch {
+    inner: Box<dyn BatchPolicy>,
+    delay: usize,
+    queues: Vec<VecDeque<Vec<f32>>>,
+    /// Scratch: the observations the inner batch sees.
+    seen: Vec<f32>,
+}
+
+impl BatchPolicy for DelayedBatch {
+    fn act_all(&mut self, actor_obs: &[f32], actions: &mut [f32]) {
+        let size = actor_obs.len() / self.queues.len().max(1);
+        self.seen.clear();
+        for (queue, obs) in self.queues.iter_mut().zip(actor_obs.chunks(size)) {
+            while queue.len() < self.delay {
+                queue.push_back(obs.to_vec());
+            }
+            queue.push_back(obs.to_vec());
+            let seen = queue
+                .pop_front()
+                .expect("the queue holds delay + 1 observations");
+            self.seen.extend_from_slice(&seen);
+        }
+        self.inner.act_all(&self.seen, actions);
+    }
+
+    fn reset_env(&mut self, i: usize) {
+        self.queues[i].clear();
+        self.inner.reset_env(i);
     }
 }
 

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::gait::gait_metrics;
 use super::gait_eval::GaitTrace;
-use super::measure::default_contact_threshold;
+use super::measure::contact_threshold;
 use super::trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
@@ -288,11 +288,7 @@ pub fn eval_stairs(
     let robot = env.robot();
     let feet_names = robot.config.feet.clone();
     let groups = robot.gait_groups.clone();
-    let threshold = if cfg.contact_threshold_n > 0.0 {
-        cfg.contact_threshold_n
-    } else {
-        default_contact_threshold(robot.model.total_mass())
-    };
+    let threshold = contact_threshold(cfg.contact_threshold_n, robot.model.total_mass());
     let (feet, radius) = nominal_feet(robot);
     let robot_name = robot.config.name.clone();
     let dt = env.policy_dt();

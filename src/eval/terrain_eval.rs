@@ -7,7 +7,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::measure::default_contact_threshold;
+use super::measure::contact_threshold;
 use super::trials::{Goal, Trial, TrialEnd, run_trials};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
@@ -104,11 +104,7 @@ pub fn eval_terrain(
     let goal_distance = cfg.goal_tiles * grid.spec().tile_size();
     let time_limit_s = cfg.time_margin * goal_distance / cfg.speed[0] + cfg.time_extra_s;
     let robot = env.robot();
-    let threshold = if cfg.contact_threshold_n > 0.0 {
-        cfg.contact_threshold_n
-    } else {
-        default_contact_threshold(robot.model.total_mass())
-    };
+    let threshold = contact_threshold(cfg.contact_threshold_n, robot.model.total_mass());
     let robot_name = robot.config.name.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut trials = Vec::with_capacity(tiles.len() * cfg.trials);

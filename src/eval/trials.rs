@@ -69,7 +69,8 @@ pub struct TrialOutcome {
 /// Runs `trials` on every env of `env` (built with [`super::evaluation_config`] and the
 /// batch size as `num_envs`) and returns their outcomes in order. Each step the policy acts
 /// for every busy env in turn, so one policy serves the whole batch: that needs a policy
-/// without memory ([`Policy::is_memoryless`]) unless the env has a single env. Refuses a
+/// without memory ([`Policy::is_memoryless`]), or one that acts as a batch with a memory per
+/// env ([`Policy::batch`]), unless the env has a single env. Refuses a
 /// policy trained on another observation layout. `contact_threshold` is in N. The outcomes do
 /// not depend on the env's thread count.
 pub fn run_trials(
@@ -84,9 +85,12 @@ pub fn run_trials(
         return Err(EvalError::Layout { reason });
     }
     let n = env.num_envs();
-    if n > 1 && !policy.is_memoryless() {
-        return Err(EvalError::SharedMemory { envs: n });
-    }
+    // A policy with memory acts for many envs as a batch, one memory per env.
+    let mut batch = if n > 1 && !policy.is_memoryless() {
+        Some(policy.batch(n).ok_or(EvalError::SharedMemory { envs: n })?)
+    } else {
+        None
+    };
     let (na, size) = (env.num_actions(), env.actor_layout.size);
     let feet = env.robot().feet.len();
     let dt = env.policy_dt();
@@ -103,6 +107,8 @@ pub fn run_trials(
                 env.set_command(i, t.command);
                 if n == 1 {
                     policy.reset();
+                } else if let Some(b) = batch.as_mut() {
+                    b.reset_env(i);
                 }
                 *slot = Some((
                     next,
@@ -119,13 +125,16 @@ pub fn run_trials(
         if busy.iter().all(Option::is_none) {
             break;
         }
+        if let Some(b) = batch.as_mut() {
+            b.act_all(&env.buffers.actor_obs[..n * size], &mut actions);
+        }
         for (i, slot) in busy.iter().enumerate() {
             let act = &mut actions[i * na..(i + 1) * na];
-            if slot.is_some() {
-                policy.act(&env.buffers.actor_obs[i * size..(i + 1) * size], act);
-            } else {
+            if slot.is_none() {
                 // Idle after the last trials: stand.
                 act.fill(0.0);
+            } else if batch.is_none() {
+                policy.act(&env.buffers.actor_obs[i * size..(i + 1) * size], act);
             }
         }
         env.step(&actions);

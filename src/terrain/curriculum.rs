@@ -157,6 +157,23 @@ pub struct CurriculumState {
     pub constant_yaw: Vec<bool>,
 }
 
+impl CurriculumState {
+    /// The state for `envs` envs: env j takes the state of env `j * n / envs` of these `n`.
+    /// Columns go to envs in order (env i of n on column `i * columns / n`), so env j lands on
+    /// the column its source env was on, up to rounding at the column edges.
+    pub fn resized(&self, envs: usize) -> CurriculumState {
+        let n = self.levels.len();
+        if n == envs || n == 0 {
+            return self.clone();
+        }
+        let source = |j: usize| j * n / envs;
+        CurriculumState {
+            levels: (0..envs).map(|j| self.levels[source(j)]).collect(),
+            constant_yaw: (0..envs).map(|j| self.constant_yaw[source(j)]).collect(),
+        }
+    }
+}
+
 /// Per-env terrain cells and the promotion rule.
 #[derive(Debug, Clone)]
 pub struct Curriculum {
@@ -325,5 +342,24 @@ impl Curriculum {
             });
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resized_state_keeps_each_envs_relative_position() {
+        let state = CurriculumState {
+            levels: vec![0, 1, 2, 3, 4, 5],
+            constant_yaw: vec![false, false, false, true, true, true],
+        };
+        let half = state.resized(3);
+        assert_eq!(half.levels, [0, 2, 4]);
+        assert_eq!(half.constant_yaw, [false, false, true]);
+        let double = state.resized(12);
+        assert_eq!(double.levels, [0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5]);
+        assert_eq!(state.resized(6), state);
     }
 }

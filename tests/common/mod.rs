@@ -25,18 +25,31 @@ pub fn quiet(resume: bool) -> RunOptions {
     }
 }
 
-/// A one-iteration stage-2 teacher on a 2 x 2 tile curriculum, trained once per test.
-pub fn tiny_teacher(name: &str) -> PathBuf {
+/// A 2 x 2 tile curriculum (slopes, stairs up) of 4 m tiles at 0.1 m, plus `extra` TOML,
+/// written once per test.
+pub fn tiny_terrain(name: &str, extra: &str) -> PathBuf {
     let terrain = std::env::temp_dir().join(format!(
         "gaitforge-test-terrain-{name}-{}.toml",
         std::process::id()
     ));
     std::fs::write(
         &terrain,
-        "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
-         platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n",
+        format!(
+            "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
+             platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n{extra}"
+        ),
     )
     .unwrap();
+    terrain
+}
+
+/// A one-iteration stage-2 teacher on a 2 x 2 tile curriculum, trained once per test.
+pub fn tiny_teacher(name: &str) -> PathBuf {
+    tiny_teacher_on(name, &tiny_terrain(name, ""))
+}
+
+/// [`tiny_teacher`] on the preset `terrain`.
+pub fn tiny_teacher_on(name: &str, terrain: &Path) -> PathBuf {
     let sets: Vec<String> = vec![
         "iterations=1".into(),
         format!("terrain={:?}", terrain.display().to_string()),

@@ -7,6 +7,7 @@ use clap::Subcommand;
 
 use super::gait::{self, GaitArgs};
 use super::levels::{self, LevelsArgs};
+use super::paper::{self, PaperArgs};
 use super::sim2sim::{self, Sim2SimArgs};
 use super::stairs::{self, StairsArgs};
 use super::terrain::{self, TerrainEvalArgs};
@@ -33,6 +34,11 @@ pub enum EvalCommand {
     /// Terrain level against iteration from training runs' metrics.csv: per type for one run,
     /// each run's mean for several; a table and a PNG. The last line is a JSON object.
     Levels(LevelsArgs),
+    /// The paper's reward ablation from trained runs (--run BR=DIR --run BR+GR=DIR --run
+    /// BR+ER=DIR): terrain-level curves, the stair table with 95 % intervals, sine tracking on
+    /// the stairs, contact diagrams, the paper's claims checked; report.md and summary.json.
+    /// The last line is a JSON object.
+    Paper(PaperArgs),
 }
 
 /// Runs an `eval` verb.
@@ -43,5 +49,6 @@ pub fn run(cmd: EvalCommand) -> anyhow::Result<ExitCode> {
         EvalCommand::Terrain(args) => terrain::run(args),
         EvalCommand::Levels(args) => levels::run(args),
         EvalCommand::Sim2sim(args) => sim2sim::run(args),
+        EvalCommand::Paper(args) => paper::run(args),
     }
 }

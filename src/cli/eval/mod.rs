@@ -3,6 +3,7 @@
 mod command;
 pub mod gait;
 pub mod levels;
+pub mod paper;
 pub mod sim2sim;
 pub mod stairs;
 pub mod terrain;

@@ -72,12 +72,14 @@ pub fn run(args: Sim2SimArgs) -> anyhow::Result<ExitCode> {
     let mut heights = Vec::new();
     for setting in &chosen {
         let cfg = setting.env_config(&base);
-        let memoryless = source.policy.is_memoryless() && setting.latency_steps == 0;
+        // A delayed observation is memory: batched only when the policy itself batches.
+        let batchable = (source.policy.is_memoryless() && setting.latency_steps == 0)
+            || source.policy.batch(1).is_some();
         let mut env = trial_env_with(
             &source.robot_config,
             &source.name,
             cfg.clone(),
-            memoryless,
+            batchable,
             &terrain,
             args.trials,
             args.threads.threads,

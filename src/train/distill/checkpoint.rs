@@ -1,5 +1,7 @@
 //! A student checkpoint (`kind = "student"`): the student's tensors, Adam's moments, and what
 //! `eval`, `play` and a resume need in the metadata (docs/checkpoint.md, "Student checkpoints").
+//! A weights-only file (`gaitforge export --weights`) drops Adam's moments, two thirds of the
+//! bytes: everything but a resume reads it.
 
 use std::path::{Path, PathBuf};
 
@@ -23,6 +25,11 @@ pub enum StudentCheckpointError {
     Checkpoint(#[from] CheckpointError),
     #[error("checkpoint {path}: metadata key `kind` is {found:?}, expected {STUDENT_KIND:?}")]
     Kind { path: PathBuf, found: String },
+    #[error(
+        "checkpoint {path} holds the student's weights only (no optimizer state): `play`, \
+         `eval` and `export` read it, but a distillation cannot resume from it"
+    )]
+    WeightsOnly { path: PathBuf },
 }
 
 /// The non-tensor part of a student checkpoint.
@@ -67,7 +74,28 @@ pub fn save_student_checkpoint(
     let (m, v) = trainer.optimizer().moments();
     let (m, v) = (moment_store(params, m), moment_store(params, v));
     let stores = [("", params), (EXP_AVG, &m), (EXP_AVG_SQ, &v)];
-    let mut meta = CheckpointMeta::new(STUDENT_KIND, &stores);
+    let meta = student_meta(path, &stores, state, trainer.optimizer().steps())?;
+    checkpoint::save(path, &stores, &meta)
+}
+
+/// Writes the student's weights alone atomically: a file to ship, evaluate and export.
+pub fn save_student_weights(
+    path: &Path,
+    policy: &StudentPolicy,
+    state: &StudentCheckpoint,
+) -> Result<(), CheckpointError> {
+    let stores = [("", &policy.params)];
+    let meta = student_meta(path, &stores, state, 0)?;
+    checkpoint::save(path, &stores, &meta)
+}
+
+fn student_meta(
+    path: &Path,
+    stores: &[(&str, &crate::nn::ParamStore)],
+    state: &StudentCheckpoint,
+    adam_steps: u64,
+) -> Result<CheckpointMeta, CheckpointError> {
+    let mut meta = CheckpointMeta::new(STUDENT_KIND, stores);
     meta.observation_layout = to_json(path, "observation_layout", &state.observation_layout)?;
     meta.config = to_json(path, "config", &state.config)?;
     let extra = Extra {
@@ -76,11 +104,16 @@ pub fn save_student_checkpoint(
         env: state.env.clone(),
         teacher: state.teacher.clone(),
         terrain_collider: state.terrain_collider,
-        adam_steps: trainer.optimizer().steps(),
+        adam_steps,
         curriculum: state.curriculum.clone(),
     };
     meta.extra = to_json(path, "extra", &extra)?;
-    checkpoint::save(path, &stores, &meta)
+    Ok(meta)
+}
+
+/// Whether the file carries Adam's moments (a training checkpoint, not weights only).
+fn has_optimizer(meta: &CheckpointMeta) -> bool {
+    meta.shapes.keys().any(|k| k.starts_with(EXP_AVG))
 }
 
 fn describe(
@@ -118,22 +151,27 @@ pub fn load_student_policy(
     path: &Path,
     act_dim: usize,
 ) -> Result<(StudentPolicy, StudentCheckpoint), StudentCheckpointError> {
-    let state = read_student_metadata(path)?;
+    let meta = checkpoint::load_metadata(path)?;
+    let state = describe(path, &meta)?.0;
     let mut policy = StudentPolicy::new(
         &state.config.student,
         state.observation_layout.size,
         act_dim,
     );
-    let mut m = policy.params.clone();
-    let mut v = policy.params.clone();
-    checkpoint::load(
-        path,
-        &mut [
-            ("", &mut policy.params),
-            (EXP_AVG, &mut m),
-            (EXP_AVG_SQ, &mut v),
-        ],
-    )?;
+    if has_optimizer(&meta) {
+        let mut m = policy.params.clone();
+        let mut v = policy.params.clone();
+        checkpoint::load(
+            path,
+            &mut [
+                ("", &mut policy.params),
+                (EXP_AVG, &mut m),
+                (EXP_AVG_SQ, &mut v),
+            ],
+        )?;
+    } else {
+        checkpoint::load(path, &mut [("", &mut policy.params)])?;
+    }
     Ok((policy, state))
 }
 
@@ -143,6 +181,11 @@ pub fn load_student_checkpoint(
     path: &Path,
     trainer: &mut StudentTrainer,
 ) -> Result<StudentCheckpoint, StudentCheckpointError> {
+    if !has_optimizer(&checkpoint::load_metadata(path)?) {
+        return Err(StudentCheckpointError::WeightsOnly {
+            path: path.to_path_buf(),
+        });
+    }
     let mut m = trainer.policy.params.clone();
     let mut v = trainer.policy.params.clone();
     let meta = checkpoint::load(

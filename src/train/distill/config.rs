@@ -43,6 +43,18 @@ impl TeacherShare {
     }
 }
 
+/// Where the student's curriculum starts.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum StartLevels {
+    /// The levels the teacher's envs had reached (its checkpoint's curriculum), so the
+    /// student learns on the terrain its teacher masters. On another terrain preset than the
+    /// teacher's, the preset's own initial levels.
+    Teacher,
+    /// The terrain preset's own initial levels, as a fresh training run draws them.
+    Initial,
+}
+
 /// A distillation run.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -67,6 +79,8 @@ pub struct DistillConfig {
     pub checkpoint_every: usize,
     /// Start every env at a random point of its first episode (as in training).
     pub random_initial_episode_progress: bool,
+    /// The curriculum's starting levels: `teacher` or `initial`.
+    pub start_levels: StartLevels,
     pub teacher_share: TeacherShare,
     /// The student's networks and update. `memory_input`, `proprio`, `latent_dim`,
     /// `low_level_hidden`, `low_level_output_activation` and `activation` are the teacher's and
@@ -86,6 +100,7 @@ impl Default for DistillConfig {
             num_steps_per_env: 24,
             checkpoint_every: 50,
             random_initial_episode_progress: true,
+            start_levels: StartLevels::Teacher,
             teacher_share: TeacherShare::default(),
             student: StudentConfig::default(),
         }

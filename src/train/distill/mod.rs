@@ -9,9 +9,9 @@ use std::ops::Range;
 
 pub use checkpoint::{
     STUDENT_KIND, StudentCheckpoint, StudentCheckpointError, load_student_checkpoint,
-    load_student_policy, read_student_metadata, save_student_checkpoint,
+    load_student_policy, read_student_metadata, save_student_checkpoint, save_student_weights,
 };
-pub use config::{DistillConfig, TeacherShare};
+pub use config::{DistillConfig, StartLevels, TeacherShare};
 pub use run::{DistillOutcome, distill};
 
 use crate::rl::student::StudentConfig;

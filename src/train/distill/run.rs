@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::checkpoint::{StudentCheckpoint, load_student_checkpoint, save_student_checkpoint};
-use super::{DistillConfig, student_config_for};
+use super::{DistillConfig, StartLevels, student_config_for};
 use crate::config::Validate;
 use crate::env::{ObsBlock, VecEnv};
 use crate::eval::checkpoint_file;
@@ -174,6 +174,7 @@ fn run(
     let start = if opts.resume {
         resume(&checkpoint_path, &mut trainer, &mut env, cfg)?
     } else {
+        start_at_teacher_levels(cfg, &teacher.meta, &mut env)?;
         0
     };
     write_config(&resolved, out_dir)?;
@@ -335,6 +336,33 @@ fn save(
     };
     save_student_checkpoint(path, trainer, &state)
         .with_context(|| format!("writing the checkpoint {}", path.display()))
+}
+
+/// With `start_levels = "teacher"` on the teacher's own terrain, puts the envs at the levels
+/// the teacher's envs had reached.
+fn start_at_teacher_levels(
+    cfg: &DistillConfig,
+    teacher: &TrainingCheckpoint,
+    env: &mut VecEnv,
+) -> anyhow::Result<()> {
+    let same_terrain = cfg
+        .terrain_path()
+        .is_none_or(|t| Some(t) == teacher.config.terrain_path());
+    let Some(levels) = teacher.curriculum.as_ref() else {
+        return Ok(());
+    };
+    if cfg.start_levels != StartLevels::Teacher || !same_terrain || env.curriculum_state().is_none()
+    {
+        return Ok(());
+    }
+    env.restore_curriculum(&levels.resized(env.num_envs()))
+        .map_err(|reason| {
+            anyhow::anyhow!("start_levels = \"teacher\": the teacher's levels: {reason}")
+        })?;
+    if cfg.random_initial_episode_progress {
+        env.randomize_episode_progress();
+    }
+    Ok(())
 }
 
 /// Loads the student and its optimizer, puts the envs back at their levels; returns the
