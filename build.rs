@@ -239,10 +239,12 @@ fn regenerate_bindings(dir: &Path) {
     let bindings = bindgen::Builder::default()
         .header(include.join("mujoco/mujoco.h").display().to_string())
         .clang_arg(format!("-I{}", include.display()))
-        .allowlist_function("mj_.*|mju_.*|mjs_.*")
+        // mjv_/mjr_: the scene and the OpenGL renderer behind `play --video`
+        // (docs/video.md); the UI toolkit (mjui_) stays out.
+        .allowlist_function("mj_.*|mju_.*|mjs_.*|mjv_.*|mjr_.*")
         .allowlist_type("mj.*")
         .allowlist_var("mj.*")
-        .blocklist_function("mjr_.*|mjui_.*|mjv_.*")
+        .blocklist_function("mjui_.*")
         .default_enum_style(bindgen::EnumVariation::Consts)
         .derive_default(false)
         .layout_tests(false)

@@ -49,10 +49,10 @@
       conaffinity has bit 0 set. The only world geom here is the plane "floor": contype 0,
       conaffinity 1, priority 1 (its friction, solref, solimp are used instead of a mix of the
       pair, so ground-friction randomization works by editing the ground geom alone), solref
-      "0.01 1" (stiff: time constant 2 dt), solimp "0.95 0.99 0.001". The file has no <asset>: the
-      terrain module adds <asset><hfield .../></asset> and an hfield geom by editing the XML
-      string; give it the floor's contact attributes (contype, conaffinity, priority, condim,
-      friction, solref, solimp), and drop or keep the floor.
+      "0.01 1" (stiff: time constant 2 dt), solimp "0.95 0.99 0.001". The terrain module turns the
+      floor into a heightfield geom of the same name (docs/terrain.md), so the terrain keeps the
+      floor's contact attributes (contype, conaffinity, priority, condim, friction, solref,
+      solimp) and its material.
     - <option timestep="0.005" integrator="implicitfast" cone="pyramidal"> with midphase off; inertias computed
       from the geoms, link masses set with geom mass= (inertiafromgeom="true").
   Checked with MuJoCo 3.17.0 (Python): mass, 5 s PD stand, 0.3 m drop, commands past the limits.
@@ -91,12 +91,29 @@
     </default>
   </default>
 
+  <!-- Looks only, for the renderer (docs/video.md); physics ignores them. A sky, a checkered
+       ground whose 0.5 m squares give scale on slopes and steps (the terrain heightfield takes
+       the floor's material), and a sun from the front left. The textures are small because
+       every model copy carries them. -->
+  <visual>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
+  </visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.62 0.77 0.93" rgb2="0.28 0.42 0.62"
+             width="32" height="32"/>
+    <texture name="ground" type="2d" builtin="checker" rgb1="0.64 0.63 0.6" rgb2="0.5 0.5 0.48"
+             mark="edge" markrgb="0.38 0.38 0.37" width="64" height="64"/>
+    <material name="ground" texture="ground" texrepeat="1 1" texuniform="true"/>
+  </asset>
+
   <worldbody>
+    <light name="sun" directional="true" pos="0 0 5" dir="0.4 -0.3 -1" diffuse="0.55 0.55 0.55"
+           specular="0.1 0.1 0.1" castshadow="false"/>
     <!-- ground: contype 0 / conaffinity 1; priority 1: its friction, solref and solimp (not a
          mix of the pair) set the contact, so ground randomization edits this geom alone -->
     <geom name="floor" type="plane" size="0 0 0.05" contype="0" conaffinity="1" condim="3"
           priority="1" friction="1 0.005 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001"
-          rgba="0.8 0.8 0.8 1"/>
+          material="ground"/>
 
     <!-- written pose = qpos0: joint angles 0 (legs straight down), feet 2 cm above the floor.
          qpos0 puts the calf joints outside their range: reset from keyframe "stand". -->

@@ -24,3 +24,4 @@ pub mod robot;
 pub mod shipped_files;
 pub mod terrain;
 pub mod train;
+pub mod video;

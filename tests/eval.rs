@@ -94,7 +94,7 @@ fn play_writes_a_rollout_foxglove_can_open() {
         policy_name: "zero".into(),
         ..PlayConfig::default()
     };
-    let summary = play(&mut env, &mut ZeroPolicy, &cfg, &path).unwrap();
+    let summary = play(&mut env, &mut ZeroPolicy, &cfg, &path, None).unwrap();
     assert_eq!(summary.steps, 50);
     assert_eq!(summary.falls, 0);
     let contents = read_mcap(&path).unwrap();

@@ -4,6 +4,7 @@ use clap::Args;
 
 use crate::env::EnvConfig;
 use crate::mj::TerrainCollider;
+use crate::video::{VideoOptions, VideoSize, parse_size};
 
 use super::policy_source::{PolicySource, builtin_policy, checkpoint_source};
 
@@ -84,6 +85,72 @@ pub struct JsonArg {
     /// Print only the JSON object (still the last line).
     #[arg(long)]
     pub json: bool,
+}
+
+/// How videos are filmed (docs/video.md), for `play --video` and the evaluations' `--video`.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct FrameArgs {
+    /// Frame size of the video.
+    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_size)]
+    pub size: VideoSize,
+    /// Frames per second of the video.
+    #[arg(long, default_value_t = 50)]
+    pub fps: u32,
+    /// Draw contact points and contact force arrows.
+    #[arg(long)]
+    pub contacts: bool,
+}
+
+impl FrameArgs {
+    pub fn options(&self) -> VideoOptions {
+        VideoOptions {
+            size: self.size,
+            fps: self.fps,
+            contacts: self.contacts,
+            ..VideoOptions::default()
+        }
+    }
+}
+
+/// `--video DIR` of an evaluation: one clip per test.
+#[derive(Debug, Clone, Args)]
+pub struct ClipArgs {
+    /// Film each test into DIR (one H.264 MP4 per test, or GIF with --gif), rendered headless
+    /// by MuJoCo.
+    #[arg(long = "video", value_name = "DIR")]
+    pub dir: Option<std::path::PathBuf>,
+    /// Clips as GIF instead of MP4.
+    #[arg(long, requires = "dir")]
+    pub gif: bool,
+    #[command(flatten)]
+    pub frames: FrameArgs,
+}
+
+impl ClipArgs {
+    /// No clips (for callers that build the arguments in code).
+    pub fn none() -> ClipArgs {
+        ClipArgs {
+            dir: None,
+            gif: false,
+            frames: FrameArgs {
+                size: VideoSize::default(),
+                fps: VideoOptions::default().fps,
+                contacts: false,
+            },
+        }
+    }
+
+    /// The clip folder, opened (created, checked) before the evaluation runs.
+    pub fn open(&self) -> anyhow::Result<Option<crate::eval::Clips>> {
+        Ok(match &self.dir {
+            Some(dir) => Some(crate::eval::Clips::new(
+                dir,
+                self.frames.options(),
+                self.gif,
+            )?),
+            None => None,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -6,10 +6,11 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::args::PolicyArgs;
+use super::args::{FrameArgs, PolicyArgs};
 use super::policy_source::PolicySource;
 use crate::eval::{PlayConfig, play};
 use crate::shipped_files::shipped_path;
+use crate::video::{VideoRecorder, VideoStats};
 
 #[derive(Debug, Args)]
 pub struct PlayArgs {
@@ -31,6 +32,18 @@ pub struct PlayArgs {
     /// Foot force above which a foot counts as in contact, N (0 = 2% of the robot's weight).
     #[arg(long, default_value_t = 0.0)]
     pub contact_threshold: f64,
+    #[command(flatten)]
+    pub video: VideoArgs,
+}
+
+/// Filming a rollout (docs/video.md).
+#[derive(Debug, Clone, Args)]
+pub struct VideoArgs {
+    /// Also film the rollout: .mp4 (H.264) or .gif, rendered headless by MuJoCo.
+    #[arg(long, value_name = "OUT.mp4|OUT.gif")]
+    pub video: Option<PathBuf>,
+    #[command(flatten)]
+    pub frames: FrameArgs,
 }
 
 /// What `play` did.
@@ -44,6 +57,9 @@ pub struct PlayOutcome {
     pub falls: u32,
     pub distance_m: f64,
     pub mean_velocity: [f64; 3],
+    /// The video, if one was made, and what filming cost.
+    pub video: Option<PathBuf>,
+    pub video_stats: Option<VideoStats>,
 }
 
 pub fn execute(args: &PlayArgs, mut source: PolicySource) -> anyhow::Result<PlayOutcome> {
@@ -58,7 +74,27 @@ pub fn execute(args: &PlayArgs, mut source: PolicySource) -> anyhow::Result<Play
             .as_ref()
             .map_or("flat".into(), |t| t.display().to_string()),
     };
-    let s = play(&mut env, source.policy.as_mut(), &play_cfg, &args.out)?;
+    // Opened before the rollout, so that a bad path or a missing GL library fails at once.
+    let mut recorder = args
+        .video
+        .video
+        .as_deref()
+        .map(|path| VideoRecorder::create(path, &env, 0, &args.video.frames.options()))
+        .transpose()?;
+    let s = play(
+        &mut env,
+        source.policy.as_mut(),
+        &play_cfg,
+        &args.out,
+        recorder.as_mut(),
+    )?;
+    let (video, video_stats) = match recorder {
+        Some(r) => {
+            let (path, stats) = r.finish()?;
+            (Some(path), Some(stats))
+        }
+        None => (None, None),
+    };
     Ok(PlayOutcome {
         out: args.out.clone(),
         robot: env.robot().config.name.clone(),
@@ -68,6 +104,8 @@ pub fn execute(args: &PlayArgs, mut source: PolicySource) -> anyhow::Result<Play
         falls: s.falls,
         distance_m: s.distance,
         mean_velocity: s.mean_velocity,
+        video,
+        video_stats,
     })
 }
 
@@ -81,6 +119,17 @@ pub fn run(args: PlayArgs) -> anyhow::Result<ExitCode> {
         o.policy, o.seconds, o.steps, o.falls, o.distance_m
     );
     println!("wrote {} (open it in Foxglove)", o.out.display());
+    if let (Some(path), Some(stats)) = (&o.video, &o.video_stats) {
+        println!(
+            "wrote {}: {} frames, rendered and encoded at {:.1} frames/s (render {:.1} s, \
+             encode {:.1} s)",
+            path.display(),
+            stats.frames,
+            stats.frames_per_s(),
+            stats.render_s,
+            stats.encode_s
+        );
+    }
     println!("{}", serde_json::to_string(&o)?);
     Ok(ExitCode::SUCCESS)
 }

@@ -17,4 +17,6 @@ pub enum EvalError {
     SharedMemory { envs: usize },
     #[error(transparent)]
     Dataset(#[from] DatasetError),
+    #[error(transparent)]
+    Video(#[from] crate::video::VideoError),
 }

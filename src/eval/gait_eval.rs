@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::clips::Clips;
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 
@@ -165,6 +166,16 @@ pub fn eval_gait(
     policy: &mut dyn Policy,
     cfg: &GaitEvalConfig,
 ) -> Result<GaitReport, EvalError> {
+    eval_gait_filmed(env, policy, cfg, None)
+}
+
+/// As [`eval_gait`]; with `clips`, films each command as a clip of the command's name.
+pub fn eval_gait_filmed(
+    env: &mut VecEnv,
+    policy: &mut dyn Policy,
+    cfg: &GaitEvalConfig,
+    mut clips: Option<&mut Clips>,
+) -> Result<GaitReport, EvalError> {
     let dt = env.policy_dt();
     let robot = env.robot();
     let feet: Vec<String> = robot.config.feet.clone();
@@ -191,8 +202,15 @@ pub fn eval_gait(
         let skip = ((cfg.discard_s / dt).round() as usize).min(steps);
         let start = trace.time.len();
         let falls_before = driver.falls;
+        let clip = match clips.as_deref_mut() {
+            Some(clips) => Some(clips.begin(driver.env, 0, &c.name)?),
+            None => None,
+        };
         for _ in 0..steps {
             let outcome = driver.step(c.velocity);
+            if let (Some(clips), Some(id)) = (clips.as_deref_mut(), clip) {
+                clips.step(id, driver.env, dt)?;
+            }
             let k = trace.time.len();
             if outcome.fell {
                 trace.falls.push(k);
@@ -204,6 +222,9 @@ pub fn eval_gait(
             }
             trace.command.push(c.velocity);
             trace.measured.push(measured_velocity(s));
+        }
+        if let (Some(clips), Some(id)) = (clips.as_deref_mut(), clip) {
+            clips.end(id)?;
         }
         let (m0, end) = (start + skip, trace.time.len());
         trace.segments.push((c.name.clone(), start, m0, end));

@@ -5,6 +5,7 @@
 
 mod binomial;
 mod checkpoint_policy;
+mod clips;
 mod drive;
 mod error;
 mod figures;
@@ -27,12 +28,15 @@ mod terrain_eval;
 mod trials;
 
 pub use binomial::{Z95, wilson_interval};
+pub use clips::{ClipId, ClipInfo, Clips};
 pub use checkpoint_policy::{CheckpointPolicy, CheckpointPolicyError, checkpoint_file};
 pub use drive::{Driver, StepOutcome, evaluation_config};
 pub use error::EvalError;
 pub use figures::{gait_diagram_png, velocity_tracking_png};
 pub use gait::{GaitMetrics, gait_metrics};
-pub use gait_eval::{EvalCommand, GaitEvalConfig, GaitReport, GaitTrace, SegmentReport, eval_gait};
+pub use gait_eval::{EvalCommand, GaitEvalConfig, GaitReport, GaitTrace, SegmentReport, eval_gait,
+    eval_gait_filmed,
+};
 pub use heatmap::{success_colour, success_heatmap_png};
 pub use level_curves::{
     LEVEL_PREFIX, LevelCurves, LevelCurvesError, level_curves_png, read_level_curves,
@@ -54,10 +58,13 @@ pub use sine_tracking::{
 };
 pub use stairs::{
     Direction, Flight, StairTile, StairsCell, StairsDiagram, StairsError, StairsEvalConfig,
-    StairsGait, StairsReport, StairsSuccess, eval_stairs, stair_tiles,
+    StairsGait, StairsReport, StairsSuccess, eval_stairs, eval_stairs_filmed, stair_tiles,
 };
 pub use student_policy::StudentActor;
 pub use terrain_eval::{
     TerrainCell, TerrainEvalConfig, TerrainEvalError, TerrainReport, eval_terrain,
 };
-pub use trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials, success_fraction};
+pub use trials::{
+    FilmedTrials, Goal, Trial, TrialEnd, TrialOutcome, run_trials, run_trials_filmed,
+    success_fraction,
+};

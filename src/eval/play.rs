@@ -5,6 +5,7 @@ use std::path::Path;
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 use crate::log::{RolloutFrame, RolloutMeta, RolloutWriter};
+use crate::video::{VideoRecorder, overlay_line};
 
 use super::drive::Driver;
 use super::measure::{contact_threshold, foot_contacts, measured_velocity};
@@ -77,12 +78,13 @@ pub fn rollout_frame(
 }
 
 /// Drives env 0 (build it with [`super::evaluation_config`]) for `cfg.seconds` and writes the
-/// rollout to `out` (the initial state, then one frame per step).
+/// rollout to `out` (the initial state, then one frame per step); `video`, if given, films it.
 pub fn play(
     env: &mut VecEnv,
     policy: &mut dyn Policy,
     cfg: &PlayConfig,
     out: &Path,
+    mut video: Option<&mut VideoRecorder>,
 ) -> Result<PlaySummary, EvalError> {
     let dt = env.policy_dt();
     let robot = env.robot();
@@ -107,7 +109,11 @@ pub fn play(
     let mut driver = Driver::new(env, policy)?;
     let mut writer = RolloutWriter::create(out, meta)?;
     let steps = (cfg.seconds / dt).round() as usize;
-    writer.write(&rollout_frame(driver.env, 0.0, 0, cfg.command, threshold))?;
+    let first = rollout_frame(driver.env, 0.0, 0, cfg.command, threshold);
+    if let Some(v) = video.as_deref_mut() {
+        v.capture(driver.env, 0.0, &overlay_line(0.0, cfg.command, first.measured))?;
+    }
+    writer.write(&first)?;
     let mut start = driver.env.state(0).base_pos;
     let mut episode_step = 0u32;
     let mut sum = [0.0; 3];
@@ -131,6 +137,10 @@ pub fn play(
         );
         for (acc, v) in sum.iter_mut().zip(frame.measured) {
             *acc += v / steps.max(1) as f64;
+        }
+        if let Some(v) = video.as_deref_mut() {
+            let overlay = overlay_line(frame.time, cfg.command, frame.measured);
+            v.capture(driver.env, frame.time, &overlay)?;
         }
         writer.write(&frame)?;
     }

@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 use super::gait::gait_metrics;
 use super::gait_eval::GaitTrace;
 use super::measure::contact_threshold;
-use super::trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials};
+use super::clips::Clips;
+use super::trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials_filmed};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 use crate::mj::Data;
@@ -281,6 +282,17 @@ pub fn eval_stairs(
     policy: &mut dyn Policy,
     cfg: &StairsEvalConfig,
 ) -> Result<StairsReport, StairsError> {
+    eval_stairs_filmed(env, policy, cfg, None)
+}
+
+/// As [`eval_stairs`]; with `clips`, films the first trial of each test as `<up|down>_<riser
+/// in cm>cm`.
+pub fn eval_stairs_filmed(
+    env: &mut VecEnv,
+    policy: &mut dyn Policy,
+    cfg: &StairsEvalConfig,
+    clips: Option<&mut Clips>,
+) -> Result<StairsReport, StairsError> {
     let tiles = env.height_grid().map(stair_tiles).unwrap_or_default();
     if tiles.is_empty() {
         return Err(StairsError::NoStairs);
@@ -326,7 +338,16 @@ pub fn eval_stairs(
             cells.push((direction, *tile, nominal, time_limit_s));
         }
     }
-    let outcomes = run_trials(env, policy, &trials, threshold)?;
+    let filmed: Vec<(usize, String)> = cells
+        .iter()
+        .enumerate()
+        .map(|(k, (direction, tile, _, _))| {
+            let cm = (tile.riser_m * 100.0).round();
+            (k * cfg.trials, format!("{}_{cm:.0}cm", direction.name()))
+        })
+        .collect();
+    let film = clips.map(|c| (c, filmed.as_slice()));
+    let outcomes = run_trials_filmed(env, policy, &trials, threshold, film)?;
     let per_cell: Vec<&[TrialOutcome]> = outcomes.chunks(cfg.trials.max(1)).collect();
     let mut report_cells = Vec::new();
     for (k, &(direction, tile, flight, time_limit_s)) in cells.iter().enumerate() {

@@ -3,6 +3,7 @@
 //! reaches the goal, it falls, or its time runs out; then the env takes the next trial. The
 //! shared loop of `eval stairs` and `eval terrain` (docs/eval.md).
 
+use super::clips::{ClipId, Clips};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 
@@ -79,6 +80,21 @@ pub fn run_trials(
     trials: &[Trial],
     contact_threshold: f64,
 ) -> Result<Vec<TrialOutcome>, EvalError> {
+    run_trials_filmed(env, policy, trials, contact_threshold, None)
+}
+
+/// Trials to film: the trial's index in the list, and its clip's name.
+pub type FilmedTrials<'a> = (&'a mut Clips, &'a [(usize, String)]);
+
+/// As [`run_trials`], filming the listed trials, each from its start to its end, in the env
+/// that runs it.
+pub fn run_trials_filmed(
+    env: &mut VecEnv,
+    policy: &mut dyn Policy,
+    trials: &[Trial],
+    contact_threshold: f64,
+    mut film: Option<FilmedTrials<'_>>,
+) -> Result<Vec<TrialOutcome>, EvalError> {
     if let Some(reason) = policy.observation_layout().and_then(|trained| {
         trained.first_difference(&env.actor_layout, ["in training", "in this env"])
     }) {
@@ -97,6 +113,7 @@ pub fn run_trials(
     let mut outcomes: Vec<Option<TrialOutcome>> = vec![None; trials.len()];
     // Per env: the trial it runs and what it has recorded so far.
     let mut busy: Vec<Option<(usize, TrialOutcome)>> = vec![None; n];
+    let mut filming: Vec<Option<ClipId>> = vec![None; n];
     let mut next = 0;
     let mut actions = vec![0.0f32; n * na];
     loop {
@@ -119,6 +136,11 @@ pub fn run_trials(
                         base: Vec::new(),
                     },
                 ));
+                if let Some((clips, list)) = film.as_mut()
+                    && let Some((_, name)) = list.iter().find(|(t, _)| *t == next)
+                {
+                    filming[i] = Some(clips.begin(env, i, name)?);
+                }
                 next += 1;
             }
         }
@@ -138,6 +160,11 @@ pub fn run_trials(
             }
         }
         env.step(&actions);
+        if let Some((clips, _)) = film.as_mut() {
+            for id in filming.iter().flatten() {
+                clips.step(*id, env, dt)?;
+            }
+        }
         for (i, slot) in busy.iter_mut().enumerate() {
             let Some((index, record)) = slot else {
                 continue;
@@ -170,6 +197,9 @@ pub fn run_trials(
                 }
             };
             if let Some(end) = end {
+                if let (Some((clips, _)), Some(id)) = (film.as_mut(), filming[i].take()) {
+                    clips.end(id)?;
+                }
                 let (index, mut record) = slot.take().expect("a busy env");
                 record.end = end;
                 outcomes[index] = Some(record);

@@ -130,6 +130,17 @@ impl Data {
         }
     }
 
+    /// Overwrites this block with a copy of `source` (`mj_copyData` into the existing buffers),
+    /// both for models of `model`'s shape.
+    pub fn copy_from(&mut self, model: &Model, source: &Data) {
+        self.check(model);
+        source.check(model);
+        // SAFETY: both blocks were made for models of this shape (checked above), so the
+        // destination's buffers fit the source; &mut self gives exclusive access to it.
+        unsafe { sys::mj_copyData(self.ptr.as_ptr(), model.as_ptr(), source.ptr.as_ptr()) };
+        self.fatal.clone_from(&source.fatal);
+    }
+
     #[inline]
     pub(super) fn check(&self, model: &Model) {
         assert_eq!(

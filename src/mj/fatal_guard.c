@@ -69,3 +69,18 @@ int gaitforge_forward_guarded(const mjModel* m, mjData* d, char* buf, int cap) {
   active_target = NULL;
   return 0;
 }
+
+// mjr_makeContext (it raises a fatal error when the current OpenGL context lacks what MuJoCo's
+// renderer needs); 0 on success, 1 on a fatal error (message in buf).
+int gaitforge_make_render_context_guarded(const mjModel* m, mjrContext* con, int fontscale,
+                                          char* buf, int cap) {
+  jmp_buf target;
+  if (setjmp(target) != 0) {
+    copy_message(buf, cap);
+    return 1;
+  }
+  active_target = &target;
+  mjr_makeContext(m, con, fontscale);
+  active_target = NULL;
+  return 0;
+}

@@ -25,6 +25,13 @@ unsafe extern "C" {
         buf: *mut c_char,
         cap: c_int,
     ) -> c_int;
+    fn gaitforge_make_render_context_guarded(
+        m: *const sys::mjModel,
+        con: *mut sys::mjrContext,
+        fontscale: c_int,
+        buf: *mut c_char,
+        cap: c_int,
+    ) -> c_int;
 }
 
 const MESSAGE_CAP: usize = 1024;
@@ -73,6 +80,30 @@ pub(super) unsafe fn forward(m: *const sys::mjModel, d: *mut sys::mjData) -> Res
     let mut buf = [0 as c_char; MESSAGE_CAP];
     // SAFETY: as in step.
     let failed = unsafe { gaitforge_forward_guarded(m, d, buf.as_mut_ptr(), MESSAGE_CAP as c_int) };
+    if failed == 0 {
+        Ok(())
+    } else {
+        Err(message(&buf))
+    }
+}
+
+/// `mjr_makeContext`; Err(MuJoCo's message) if it raised a fatal error (an OpenGL context that
+/// lacks what the renderer needs).
+///
+/// # Safety
+/// `m` must be valid, `con` an initialized (`mjr_defaultContext`) context, and an OpenGL context
+/// current on this thread.
+pub(super) unsafe fn make_render_context(
+    m: *const sys::mjModel,
+    con: *mut sys::mjrContext,
+    fontscale: c_int,
+) -> Result<(), String> {
+    install();
+    let mut buf = [0 as c_char; MESSAGE_CAP];
+    // SAFETY: as the caller guarantees; buf outlives the call and its length is passed.
+    let failed = unsafe {
+        gaitforge_make_render_context_guarded(m, con, fontscale, buf.as_mut_ptr(), MESSAGE_CAP as c_int)
+    };
     if failed == 0 {
         Ok(())
     } else {

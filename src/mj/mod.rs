@@ -7,9 +7,11 @@
 mod data;
 mod error;
 mod fatal_guard;
+mod gl_context;
 mod hfield_prefilter;
 mod model;
 mod profile;
+mod render;
 mod spec;
 #[allow(
     non_upper_case_globals,
@@ -25,12 +27,14 @@ mod version;
 
 pub use data::{Contact, Data, StateSpec, Warning};
 pub use error::MjError;
+pub use gl_context::{EGL_LIBRARY, GL_PACKAGES, GlContext, GlError};
 pub use hfield_prefilter::{hfield_pair_is_clear, hfield_prefilter_enabled, set_hfield_prefilter};
 pub use model::{
     Actuator, ActuatorBias, ActuatorDyn, ActuatorGain, ActuatorTrn, GeomKind, Hfield, JointKind,
     Model, ObjKind, global_warning_count,
 };
 pub use profile::{Stage, enable_timers};
+pub use render::{RenderError, RenderSettings, Renderer, TrackingCamera};
 pub use spec::{HfieldShape, Spec, WorldGeom};
 pub use terrain_collider::TerrainCollider;
 pub use version::{HEADER_VERSION, check_version, linked_version, linked_version_string};

@@ -301,7 +301,7 @@ impl Model {
         unsafe { self.ptr.as_ref() }
     }
 
-    fn raw_mut(&mut self) -> &mut sys::mjModel {
+    pub(super) fn raw_mut(&mut self) -> &mut sys::mjModel {
         // SAFETY: &mut self guarantees exclusive access to the model block.
         unsafe { self.ptr.as_mut() }
     }

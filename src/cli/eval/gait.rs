@@ -8,9 +8,11 @@ use anyhow::Context;
 use clap::Args;
 
 use crate::atomic_write::write_atomic;
-use crate::cli::args::{JsonArg, PolicyArgs};
+use crate::cli::args::{ClipArgs, JsonArg, PolicyArgs};
 use crate::cli::policy_source::PolicySource;
-use crate::eval::{GaitEvalConfig, GaitReport, eval_gait, gait_diagram_png, velocity_tracking_png};
+use crate::eval::{
+    ClipInfo, GaitEvalConfig, GaitReport, eval_gait_filmed, gait_diagram_png, velocity_tracking_png,
+};
 use crate::shipped_files::shipped_path;
 
 #[derive(Debug, Args)]
@@ -34,6 +36,8 @@ pub struct GaitArgs {
     #[arg(long, default_value_t = 0.0)]
     pub contact_threshold: f64,
     #[command(flatten)]
+    pub video: ClipArgs,
+    #[command(flatten)]
     pub json: JsonArg,
 }
 
@@ -41,6 +45,8 @@ pub struct GaitArgs {
 #[derive(Debug, Clone)]
 pub struct GaitOutcome {
     pub report: GaitReport,
+    /// The clips of `--video DIR`, one per command.
+    pub clips: Vec<ClipInfo>,
     pub gait_png: PathBuf,
     pub velocity_png: PathBuf,
     pub json: PathBuf,
@@ -57,7 +63,9 @@ pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<Gait
     for c in &mut eval.commands {
         c.seconds = args.seconds;
     }
-    let report = eval_gait(&mut env, source.policy.as_mut(), &eval)?;
+    let mut clips = args.video.open()?;
+    let report = eval_gait_filmed(&mut env, source.policy.as_mut(), &eval, clips.as_mut())?;
+    let clips: Vec<ClipInfo> = clips.map(|c| c.written().to_vec()).unwrap_or_default();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let title = format!(
@@ -88,6 +96,7 @@ pub fn execute(args: &GaitArgs, mut source: PolicySource) -> anyhow::Result<Gait
     .with_context(|| format!("writing {}", json.display()))?;
     Ok(GaitOutcome {
         report,
+        clips,
         gait_png,
         velocity_png,
         json,
@@ -144,6 +153,14 @@ pub fn run(args: GaitArgs) -> anyhow::Result<ExitCode> {
             o.velocity_png.display(),
             o.json.display()
         );
+        for c in &o.clips {
+            println!(
+                "wrote {} ({} frames at {:.1} frames/s)",
+                c.path.display(),
+                c.stats.frames,
+                c.stats.frames_per_s()
+            );
+        }
     }
     println!("{}", serde_json::to_string(r)?);
     Ok(ExitCode::SUCCESS)

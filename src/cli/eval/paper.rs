@@ -13,7 +13,7 @@ use clap::Args;
 
 use super::stairs::{self, StairsArgs};
 use crate::atomic_write::write_atomic;
-use crate::cli::args::{ColliderArg, JsonArg, PolicyArgs, ThreadsArg};
+use crate::cli::args::{ClipArgs, ColliderArg, JsonArg, PolicyArgs, ThreadsArg};
 use crate::eval::{
     Direction, PaperRun, PaperSummary, Rate, SineSummary, SineTrackingConfig, StairsReport,
     check_claims, eval_sine_tracking, level_curves_png, read_level_curves, render_report,
@@ -197,6 +197,7 @@ pub fn execute(args: &PaperArgs) -> anyhow::Result<PaperSummary> {
             threads: ThreadsArg {
                 threads: args.threads.threads,
             },
+            video: ClipArgs::none(),
             json: JsonArg { json: true },
         };
         let source = stairs_args.source.load()?;

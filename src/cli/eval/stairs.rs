@@ -11,9 +11,11 @@ use clap::Args;
 
 use super::trial_env::trial_env;
 use crate::atomic_write::write_atomic;
-use crate::cli::args::{JsonArg, PolicyArgs, ThreadsArg};
+use crate::cli::args::{ClipArgs, JsonArg, PolicyArgs, ThreadsArg};
 use crate::cli::policy_source::PolicySource;
-use crate::eval::{Direction, StairsEvalConfig, StairsReport, eval_stairs, gait_diagram_png};
+use crate::eval::{
+    ClipInfo, Direction, StairsEvalConfig, StairsReport, eval_stairs_filmed, gait_diagram_png,
+};
 use crate::shipped_files::shipped_path;
 
 #[derive(Debug, Args)]
@@ -46,6 +48,8 @@ pub struct StairsArgs {
     #[command(flatten)]
     pub threads: ThreadsArg,
     #[command(flatten)]
+    pub video: ClipArgs,
+    #[command(flatten)]
     pub json: JsonArg,
 }
 
@@ -69,8 +73,10 @@ pub fn execute(args: &StairsArgs, mut source: PolicySource) -> anyhow::Result<St
         contact_threshold_n: args.contact_threshold,
         ..StairsEvalConfig::default()
     };
-    let report = eval_stairs(&mut env, source.policy.as_mut(), &cfg)
+    let mut clips = args.video.open()?;
+    let report = eval_stairs_filmed(&mut env, source.policy.as_mut(), &cfg, clips.as_mut())
         .with_context(|| format!("the stair test on {}", terrain.display()))?;
+    let clips: Vec<ClipInfo> = clips.map(|c| c.written().to_vec()).unwrap_or_default();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let diagram_png = match &report.diagram {
@@ -118,6 +124,7 @@ pub fn execute(args: &StairsArgs, mut source: PolicySource) -> anyhow::Result<St
             "diagram_png",
             serde_json::json!(diagram_png.as_ref().map(|p| p.display().to_string())),
         ),
+        ("clips", serde_json::to_value(&clips)?),
         ("wall_s", serde_json::json!(started.elapsed().as_secs_f64())),
     ];
     if let Some(map) = json.as_object_mut() {

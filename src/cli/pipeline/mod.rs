@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 pub use config::{EvalStage, PipelineConfig, RecordStage, StageConfig};
 
-use super::args::{ColliderArg, JsonArg, PolicyArgs, ThreadsArg};
+use super::args::{ClipArgs, ColliderArg, JsonArg, PolicyArgs, ThreadsArg};
 use super::eval::gait::{self, GaitArgs};
 use super::eval::stairs::{self, StairsArgs};
 use super::record::{self, RecordArgs};
@@ -271,6 +271,7 @@ fn run_stage(
                 threads: ThreadsArg {
                     threads: cfg.eval.threads,
                 },
+                video: ClipArgs::none(),
                 json: JsonArg { json: true },
             };
             let o = stairs::execute(&args, args.source.load()?)?;
@@ -291,6 +292,7 @@ fn run_stage(
                 seconds: cfg.eval.gait_seconds,
                 discard_s: 1.0,
                 contact_threshold: 0.0,
+                video: ClipArgs::none(),
                 json: JsonArg { json: true },
             };
             let o = gait::execute(&args, args.source.load()?)?;
