@@ -95,7 +95,8 @@
 
   <!-- Looks only, for the renderer (docs/video.md); physics ignores them. A sky, a checkered
        ground whose 0.5 m squares give scale on slopes and steps (the terrain heightfield takes
-       the floor's material), and a sun from the front left. The textures are small because
+       the floor's material; the floor's white rgba keeps the default class's colour off the
+       texture), and a sun from the front left. The textures are small because
        every model copy carries them. -->
   <visual>
     <headlight ambient="0.3 0.3 0.3" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
@@ -115,7 +116,7 @@
          mix of the pair) set the contact, so ground randomization edits this geom alone -->
     <geom name="floor" type="plane" size="0 0 0.05" contype="0" conaffinity="1" condim="3"
           priority="1" friction="1 0.005 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001"
-          material="ground"/>
+          material="ground" rgba="1 1 1 1"/>
 
     <!-- written pose = qpos0: joint angles 0 (legs straight down), feet 2 cm above the floor.
          qpos0 puts the calf joints outside their range: reset from keyframe "stand". -->

@@ -15,7 +15,7 @@ use gaitforge::eval::{
 use gaitforge::mj::{GL_PACKAGES, GlContext, GlError, RenderError, Renderer};
 use gaitforge::robot::robot_config_path;
 use gaitforge::video::{
-    VideoError, VideoOptions, VideoRecorder, VideoSize, VideoWriter, overlay_line,
+    Overlay, VideoError, VideoOptions, VideoRecorder, VideoSize, VideoWriter, overlay_text,
 };
 
 fn scratch(name: &str) -> PathBuf {
@@ -40,7 +40,12 @@ fn stairs_env_of(envs: usize) -> VecEnv {
 }
 
 /// The recorder, or None (after printing why) where this machine has no headless GL.
-fn recorder_or_skip(test: &str, path: &Path, env: &VecEnv, opts: &VideoOptions) -> Option<VideoRecorder> {
+fn recorder_or_skip(
+    test: &str,
+    path: &Path,
+    env: &VecEnv,
+    opts: &VideoOptions,
+) -> Option<VideoRecorder> {
     match VideoRecorder::create(path, env, 0, opts) {
         Ok(r) => Some(r),
         Err(VideoError::Render(RenderError::Gl(GlError::Unavailable { why }))) => {
@@ -131,7 +136,8 @@ fn frames_of_the_hexapod_on_the_stairs_show_it_where_the_camera_projects_its_bas
     let mut frames = Vec::new();
     for k in 0..10 {
         env.step(&zeros);
-        rec.capture(&env, k as f64 * dt, "").unwrap();
+        rec.capture(&env, k as f64 * dt, &Overlay::default())
+            .unwrap();
         frames.push(rec.renderer().last_frame().to_vec());
     }
     let (w, h) = (320usize, 240usize);
@@ -170,7 +176,10 @@ fn frames_of_the_hexapod_on_the_stairs_show_it_where_the_camera_projects_its_bas
     assert!(grey, "the ground is grey: {ground:?}");
     assert!(!is_robot_orange(sky) && !is_robot_orange(ground));
     let distance = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).abs()).sum::<f64>();
-    assert!(distance(sky, ground) > 0.2, "sky {sky:?} vs ground {ground:?}");
+    assert!(
+        distance(sky, ground) > 0.2,
+        "sky {sky:?} vs ground {ground:?}"
+    );
     // Standing still, the frames barely change.
     let (_, stats) = rec.finish().unwrap();
     assert_eq!(stats.frames, 10);
@@ -283,7 +292,11 @@ fn synthetic_frames(w: usize, h: usize, n: usize) -> Vec<Vec<u8>> {
                 for c in 0..w {
                     let i = (r * w + c) * 3;
                     let inside = (c / 8) == k % (w / 8) && r < 8;
-                    let px = if inside { [255, 255, 255] } else { [30, 90, 160] };
+                    let px = if inside {
+                        [255, 255, 255]
+                    } else {
+                        [30, 90, 160]
+                    };
                     f[i..i + 3].copy_from_slice(&px);
                 }
             }
@@ -310,8 +323,12 @@ fn the_mp4_writer_round_trips_frames_through_a_decoder() {
     assert_eq!(back.len(), frames.len());
     for (k, (a, b)) in frames.iter().zip(&back).enumerate() {
         // Lossy: the background colour within a few levels, the square where it was drawn.
-        let mean_err =
-            a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64;
+        let mean_err = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (*x as f64 - *y as f64).abs())
+            .sum::<f64>()
+            / a.len() as f64;
         assert!(mean_err < 8.0, "frame {k}: mean error {mean_err}");
     }
 }
@@ -342,7 +359,10 @@ fn the_gif_writer_round_trips_frames_and_keeps_time() {
         // A few colours only: the palette holds them exactly or nearly.
         for (p, q) in a.chunks(3).zip(b.chunks(4)) {
             for k in 0..3 {
-                assert!((p[k] as i32 - q[k] as i32).abs() <= 8, "frame {n}: {p:?} vs {q:?}");
+                assert!(
+                    (p[k] as i32 - q[k] as i32).abs() <= 8,
+                    "frame {n}: {p:?} vs {q:?}"
+                );
             }
         }
         n += 1;
@@ -375,10 +395,13 @@ fn bad_video_outputs_are_refused_before_any_frame() {
 
 #[test]
 fn the_overlay_names_time_command_and_measured_velocity() {
-    let s = overlay_line(1.5, [0.4, 0.0, -0.2], [0.38, 0.01, -0.19]);
-    assert!(s.contains("t  1.50 s"), "{s}");
-    assert!(s.contains("command vx +0.40") && s.contains("yaw -0.20"), "{s}");
-    assert!(s.contains("measured vx +0.38"), "{s}");
+    let o = overlay_text(1.5, [0.4, 0.0, -0.2], [0.38, 0.01, -0.19]);
+    let rows: Vec<(&str, &str)> = o.labels.lines().zip(o.values.lines()).collect();
+    assert_eq!(rows.len(), 3, "{o:?}");
+    assert_eq!(rows[0], ("time", "1.50 s"));
+    assert_eq!(rows[1].0, "command");
+    assert!(rows[1].1.starts_with("+0.40 +0.00 -0.20"), "{o:?}");
+    assert_eq!(rows[2], ("measured", "+0.38 +0.01 -0.19"));
 }
 
 #[test]
@@ -414,7 +437,14 @@ fn stair_clips_film_each_test_and_leave_the_report_unchanged() {
     names.sort();
     assert_eq!(
         names,
-        ["down_10cm", "down_15cm", "down_20cm", "up_10cm", "up_15cm", "up_20cm"]
+        [
+            "down_10cm",
+            "down_15cm",
+            "down_20cm",
+            "up_10cm",
+            "up_15cm",
+            "up_20cm"
+        ]
     );
     for c in clips.written() {
         assert!(c.path.is_file(), "{}", c.path.display());
@@ -427,5 +457,8 @@ fn without_a_gl_library_the_message_names_the_packages() {
     let e = GlContext::with_library("libEGL-not-installed.so.1").unwrap_err();
     let text = e.to_string();
     assert!(text.contains("libEGL-not-installed.so.1"), "{text}");
-    assert!(text.contains(GL_PACKAGES) && text.contains("apt-get install"), "{text}");
+    assert!(
+        text.contains(GL_PACKAGES) && text.contains("apt-get install"),
+        "{text}"
+    );
 }

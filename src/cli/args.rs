@@ -99,6 +99,16 @@ pub struct FrameArgs {
     /// Draw contact points and contact force arrows.
     #[arg(long)]
     pub contacts: bool,
+    /// Anti-aliasing samples per pixel (0 = off; fewer render faster).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(0..=16))]
+    pub samples: u32,
+    /// Camera azimuth, degrees: 90 films the robot's right side as it walks along +x (stairs
+    /// in profile), 120 from ahead and to its right.
+    #[arg(long, default_value_t = 120.0, allow_hyphen_values = true)]
+    pub azimuth: f64,
+    /// Camera elevation, degrees (negative looks down).
+    #[arg(long, default_value_t = -20.0, allow_hyphen_values = true)]
+    pub elevation: f64,
 }
 
 impl FrameArgs {
@@ -107,7 +117,9 @@ impl FrameArgs {
             size: self.size,
             fps: self.fps,
             contacts: self.contacts,
-            ..VideoOptions::default()
+            samples: self.samples,
+            azimuth_deg: self.azimuth,
+            elevation_deg: self.elevation,
         }
     }
 }
@@ -136,6 +148,9 @@ impl ClipArgs {
                 size: VideoSize::default(),
                 fps: VideoOptions::default().fps,
                 contacts: false,
+                samples: VideoOptions::default().samples,
+                azimuth: VideoOptions::default().azimuth_deg,
+                elevation: VideoOptions::default().elevation_deg,
             },
         }
     }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::env::VecEnv;
-use crate::video::{VideoError, VideoOptions, VideoRecorder, VideoStats, overlay_line};
+use crate::video::{VideoError, VideoOptions, VideoRecorder, VideoStats, overlay_text};
 
 use super::measure::measured_velocity;
 
@@ -88,7 +88,7 @@ impl Clips {
         };
         clip.time += dt;
         let i = clip.env_index;
-        let overlay = overlay_line(clip.time, env.command(i), measured_velocity(env.state(i)));
+        let overlay = overlay_text(clip.time, env.command(i), measured_velocity(env.state(i)));
         clip.recorder.capture(env, clip.time, &overlay)
     }
 

@@ -28,14 +28,14 @@ mod terrain_eval;
 mod trials;
 
 pub use binomial::{Z95, wilson_interval};
-pub use clips::{ClipId, ClipInfo, Clips};
 pub use checkpoint_policy::{CheckpointPolicy, CheckpointPolicyError, checkpoint_file};
+pub use clips::{ClipId, ClipInfo, Clips};
 pub use drive::{Driver, StepOutcome, evaluation_config};
 pub use error::EvalError;
 pub use figures::{gait_diagram_png, velocity_tracking_png};
 pub use gait::{GaitMetrics, gait_metrics};
-pub use gait_eval::{EvalCommand, GaitEvalConfig, GaitReport, GaitTrace, SegmentReport, eval_gait,
-    eval_gait_filmed,
+pub use gait_eval::{
+    EvalCommand, GaitEvalConfig, GaitReport, GaitTrace, SegmentReport, eval_gait, eval_gait_filmed,
 };
 pub use heatmap::{success_colour, success_heatmap_png};
 pub use level_curves::{

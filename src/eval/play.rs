@@ -5,7 +5,7 @@ use std::path::Path;
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 use crate::log::{RolloutFrame, RolloutMeta, RolloutWriter};
-use crate::video::{VideoRecorder, overlay_line};
+use crate::video::{VideoRecorder, overlay_text};
 
 use super::drive::Driver;
 use super::measure::{contact_threshold, foot_contacts, measured_velocity};
@@ -111,7 +111,11 @@ pub fn play(
     let steps = (cfg.seconds / dt).round() as usize;
     let first = rollout_frame(driver.env, 0.0, 0, cfg.command, threshold);
     if let Some(v) = video.as_deref_mut() {
-        v.capture(driver.env, 0.0, &overlay_line(0.0, cfg.command, first.measured))?;
+        v.capture(
+            driver.env,
+            0.0,
+            &overlay_text(0.0, cfg.command, first.measured),
+        )?;
     }
     writer.write(&first)?;
     let mut start = driver.env.state(0).base_pos;
@@ -139,7 +143,7 @@ pub fn play(
             *acc += v / steps.max(1) as f64;
         }
         if let Some(v) = video.as_deref_mut() {
-            let overlay = overlay_line(frame.time, cfg.command, frame.measured);
+            let overlay = overlay_text(frame.time, cfg.command, frame.measured);
             v.capture(driver.env, frame.time, &overlay)?;
         }
         writer.write(&frame)?;

@@ -7,10 +7,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::clips::Clips;
 use super::gait::gait_metrics;
 use super::gait_eval::GaitTrace;
 use super::measure::contact_threshold;
-use super::clips::Clips;
 use super::trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials_filmed};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;

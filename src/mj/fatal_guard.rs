@@ -102,7 +102,13 @@ pub(super) unsafe fn make_render_context(
     let mut buf = [0 as c_char; MESSAGE_CAP];
     // SAFETY: as the caller guarantees; buf outlives the call and its length is passed.
     let failed = unsafe {
-        gaitforge_make_render_context_guarded(m, con, fontscale, buf.as_mut_ptr(), MESSAGE_CAP as c_int)
+        gaitforge_make_render_context_guarded(
+            m,
+            con,
+            fontscale,
+            buf.as_mut_ptr(),
+            MESSAGE_CAP as c_int,
+        )
     };
     if failed == 0 {
         Ok(())

@@ -32,6 +32,8 @@ pub struct RenderSettings {
     pub camera: TrackingCamera,
     /// Draw contact points and contact force arrows.
     pub contacts: bool,
+    /// Multisampling samples per pixel of the off-screen buffer (0: none).
+    pub samples: u32,
 }
 
 /// Why a frame could not be rendered.
@@ -42,7 +44,11 @@ pub enum RenderError {
     #[error("MuJoCo's renderer could not start on this OpenGL context: {0}")]
     Context(String),
     #[error("the frame size {width}x{height} is not supported: {why}")]
-    Size { width: u32, height: u32, why: String },
+    Size {
+        width: u32,
+        height: u32,
+        why: String,
+    },
     #[error("body {body} does not exist (the model has {nbody} bodies)")]
     Body { body: usize, nbody: usize },
     #[error("the overlay text contains a NUL byte")]
@@ -95,6 +101,7 @@ impl Renderer {
             let global = &mut model.raw_mut().vis.global;
             global.offwidth = global.offwidth.max(w as c_int);
             global.offheight = global.offheight.max(h as c_int);
+            model.raw_mut().vis.quality.offsamples = settings.samples.min(16) as c_int;
         }
         let data = Data::new(&model);
 
@@ -114,7 +121,7 @@ impl Renderer {
             fatal_guard::make_render_context(
                 model.as_ptr(),
                 context.as_mut_ptr(),
-                sys::mjtFontScale__mjFONTSCALE_150 as c_int,
+                font_scale(w) as c_int,
             )
         };
         // SAFETY: initialized by mjr_defaultContext, whatever mjr_makeContext did after.
@@ -195,10 +202,17 @@ impl Renderer {
     }
 
     /// Draws `data` (a state of a model of the same shape as the renderer's, such as the env
-    /// model it was made from) with `overlay` in the top-left corner, and returns the frame:
-    /// RGB, 3 bytes a pixel, rows from the top.
-    pub fn render(&mut self, data: &Data, overlay: &str) -> Result<&[u8], RenderError> {
-        let text = CString::new(overlay).map_err(|_| RenderError::Overlay)?;
+    /// model it was made from) with two columns of text in the top-left corner (`labels` and
+    /// `values`, lines split by `\n`; both empty for none), and returns the frame: RGB, 3
+    /// bytes a pixel, rows from the top.
+    pub fn render(
+        &mut self,
+        data: &Data,
+        labels: &str,
+        values: &str,
+    ) -> Result<&[u8], RenderError> {
+        let labels_c = CString::new(labels).map_err(|_| RenderError::Overlay)?;
+        let values_c = CString::new(values).map_err(|_| RenderError::Overlay)?;
         self.gl.make_current()?;
         self.data.copy_from(&self.model, data);
         let (w, h) = (self.settings.width as usize, self.settings.height as usize);
@@ -222,13 +236,13 @@ impl Renderer {
                 &mut *self.scene,
             );
             sys::mjr_render(viewport, &mut *self.scene, &*self.context);
-            if !overlay.is_empty() {
+            if !labels.is_empty() || !values.is_empty() {
                 sys::mjr_overlay(
                     sys::mjtFont__mjFONT_NORMAL as c_int,
                     sys::mjtGridPos__mjGRID_TOPLEFT as c_int,
                     viewport,
-                    text.as_ptr(),
-                    std::ptr::null(),
+                    labels_c.as_ptr(),
+                    values_c.as_ptr(),
                     &*self.context,
                 );
             }
@@ -241,6 +255,16 @@ impl Renderer {
         }
         flip_rows(&mut self.rgb, w * 3);
         Ok(&self.rgb)
+    }
+}
+
+/// A font for the frame's width: MuJoCo's 150 % font from 1100 pixels wide, its 100 % font
+/// below.
+fn font_scale(width: u32) -> sys::mjtFontScale {
+    if width >= 1100 {
+        sys::mjtFontScale__mjFONTSCALE_150
+    } else {
+        sys::mjtFontScale__mjFONTSCALE_100
     }
 }
 

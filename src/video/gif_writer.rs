@@ -40,10 +40,7 @@ impl<W: Write> GifWriter<W> {
     pub fn push(&mut self, rgb: &[u8]) -> Result<(), String> {
         let (w, h) = (self.size.width as u16, self.size.height as u16);
         if rgb.len() != w as usize * h as usize * 3 {
-            return Err(format!(
-                "a frame of {} bytes for {w}x{h} RGB",
-                rgb.len()
-            ));
+            return Err(format!("a frame of {} bytes for {w}x{h} RGB", rgb.len()));
         }
         let mut frame = gif::Frame::from_rgb_speed(w, h, rgb, QUANTIZER_SPEED);
         let wanted = self.frame_cs + self.delay_error_cs;

@@ -10,5 +10,5 @@ mod writer;
 
 pub use error::VideoError;
 pub use format::{VideoFormat, VideoSize, parse_size};
-pub use recorder::{VideoOptions, VideoRecorder, VideoStats, overlay_line};
+pub use recorder::{Overlay, VideoOptions, VideoRecorder, VideoStats, overlay_text};
 pub use writer::VideoWriter;

@@ -16,6 +16,9 @@ pub struct VideoOptions {
     /// Camera azimuth and elevation, degrees (the distance follows the robot's size).
     pub azimuth_deg: f64,
     pub elevation_deg: f64,
+    /// Multisampling (anti-aliasing) samples per pixel; 0 turns it off. The software
+    /// rasterizer's cost grows with it.
+    pub samples: u32,
 }
 
 impl Default for VideoOptions {
@@ -26,6 +29,7 @@ impl Default for VideoOptions {
             contacts: false,
             azimuth_deg: 120.0,
             elevation_deg: -20.0,
+            samples: 4,
         }
     }
 }
@@ -95,6 +99,7 @@ impl VideoRecorder {
                 elevation_deg: opts.elevation_deg,
             },
             contacts: opts.contacts,
+            samples: opts.samples,
         };
         let renderer = Renderer::new(model, settings)?;
         Ok(VideoRecorder {
@@ -109,14 +114,21 @@ impl VideoRecorder {
 
     /// Emits the frames due up to simulated time `time` (s since the clip began), each showing
     /// the env's current state with `overlay` on top.
-    pub fn capture(&mut self, env: &VecEnv, time: f64, overlay: &str) -> Result<(), VideoError> {
+    pub fn capture(
+        &mut self,
+        env: &VecEnv,
+        time: f64,
+        overlay: &Overlay,
+    ) -> Result<(), VideoError> {
         // Frame k shows time k/fps; a frame is due once the simulation has reached it.
         let due = (time * self.fps as f64 + 1e-6).floor() as u64 + 1;
         if due <= self.frames_due {
             return Ok(());
         }
         let t0 = Instant::now();
-        let rgb = self.renderer.render(env.data(self.env_index), overlay)?;
+        let rgb =
+            self.renderer
+                .render(env.data(self.env_index), &overlay.labels, &overlay.values)?;
         let t1 = Instant::now();
         let repeats = due - self.frames_due;
         for _ in 0..repeats {
@@ -144,11 +156,24 @@ impl VideoRecorder {
     }
 }
 
-/// The overlay line: simulated time, the command and the measured velocity (yaw frame).
-pub fn overlay_line(time: f64, command: [f64; 3], measured: [f64; 3]) -> String {
-    format!(
-        "t {time:5.2} s   command vx {:+.2} vy {:+.2} m/s, yaw {:+.2} rad/s   measured vx {:+.2} \
-         vy {:+.2} m/s, yaw {:+.2} rad/s",
-        command[0], command[1], command[2], measured[0], measured[1], measured[2]
-    )
+/// Text in the frame's top-left corner: a column of labels and a column of values, one line
+/// each.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Overlay {
+    pub labels: String,
+    pub values: String,
+}
+
+/// The overlay of a rollout: simulated time, the command and the measured velocity (vx, vy in
+/// m/s in the yaw frame, yaw rate wz in rad/s).
+pub fn overlay_text(time: f64, command: [f64; 3], measured: [f64; 3]) -> Overlay {
+    let v = |x: [f64; 3]| format!("{:+.2} {:+.2} {:+.2}", x[0], x[1], x[2]);
+    Overlay {
+        labels: "time\ncommand\nmeasured".into(),
+        values: format!(
+            "{time:.2} s\n{}  vx vy m/s, wz rad/s\n{}",
+            v(command),
+            v(measured)
+        ),
+    }
 }
