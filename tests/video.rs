@@ -347,6 +347,12 @@ fn the_gif_writer_round_trips_frames_and_keeps_time() {
         writer.push(f).unwrap();
     }
     writer.finish().unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644, "readable by all, as any other output");
+    }
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options

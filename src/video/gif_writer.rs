@@ -50,8 +50,10 @@ impl<W: Write> GifWriter<W> {
         self.encoder.write_frame(&frame).map_err(|e| e.to_string())
     }
 
-    pub fn finish(self) -> Result<(), String> {
+    /// Ends the stream and hands back the output.
+    pub fn finish(self) -> Result<W, String> {
         let mut out = self.encoder.into_inner().map_err(|e| e.to_string())?;
-        out.flush().map_err(|e| e.to_string())
+        out.flush().map_err(|e| e.to_string())?;
+        Ok(out)
     }
 }

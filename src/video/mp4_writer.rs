@@ -156,14 +156,16 @@ impl<W: Write + Seek> Mp4Writer<W> {
         self.fps * TICKS_PER_FRAME
     }
 
-    pub fn finish(mut self) -> Result<(), String> {
+    /// Ends the stream and hands back the output.
+    pub fn finish(mut self) -> Result<W, String> {
         if !self.track_added {
             return Err("no frames were written".into());
         }
         self.write_pending(self.frame)?;
         self.mp4.write_end().map_err(|e| e.to_string())?;
         let mut out = self.mp4.into_writer();
-        out.flush().map_err(|e| e.to_string())
+        out.flush().map_err(|e| e.to_string())?;
+        Ok(out)
     }
 }
 

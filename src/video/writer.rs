@@ -1,26 +1,24 @@
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use tempfile::NamedTempFile;
+use crate::atomic_write::AtomicFile;
 
 use super::gif_writer::GifWriter;
 use super::mp4_writer::Mp4Writer;
 use super::{VideoError, VideoFormat, VideoSize};
 
-/// A video being written: frames go into a temporary file beside the output, which takes the
-/// output's name only when [`VideoWriter::finish`] succeeds, so a failed or interrupted run
-/// leaves no half-written video.
+/// A video being written: frames go into a temporary file beside the output
+/// ([`AtomicFile`]), which takes the output's name only when [`VideoWriter::finish`]
+/// succeeds, so a failed or interrupted run leaves no half-written video.
 pub struct VideoWriter {
     path: PathBuf,
-    temp: tempfile::TempPath,
     encoder: Encoder,
     frames: usize,
 }
 
 enum Encoder {
-    Mp4(Box<Mp4Writer<BufWriter<File>>>),
-    Gif(Box<GifWriter<BufWriter<File>>>),
+    Mp4(Box<Mp4Writer<BufWriter<AtomicFile>>>),
+    Gif(Box<GifWriter<BufWriter<AtomicFile>>>),
 }
 
 impl std::fmt::Debug for VideoWriter {
@@ -46,19 +44,13 @@ impl VideoWriter {
             path: path.to_path_buf(),
             source,
         };
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
         if path.is_dir() {
             return Err(unwritable(std::io::Error::new(
                 std::io::ErrorKind::IsADirectory,
                 "it is a folder",
             )));
         }
-        let file = NamedTempFile::new_in(dir).map_err(unwritable)?;
-        let (file, temp) = file.into_parts();
-        let out = BufWriter::new(file);
+        let out = BufWriter::new(AtomicFile::create(path).map_err(unwritable)?);
         let encoder = match format {
             VideoFormat::Mp4 => Encoder::Mp4(Box::new(
                 Mp4Writer::new(out, size, fps).map_err(|m| encode_error(path, m))?,
@@ -69,7 +61,6 @@ impl VideoWriter {
         };
         Ok(VideoWriter {
             path: path.to_path_buf(),
-            temp,
             encoder,
             frames: 0,
         })
@@ -97,17 +88,19 @@ impl VideoWriter {
     /// Ends the stream and moves the file to its name.
     pub fn finish(self) -> Result<PathBuf, VideoError> {
         let path = self.path;
-        match self.encoder {
+        let out = match self.encoder {
             Encoder::Mp4(w) => w.finish(),
             Encoder::Gif(w) => w.finish(),
         }
         .map_err(|m| encode_error(&path, m))?;
-        self.temp
-            .persist(&path)
-            .map_err(|e| VideoError::Unwritable {
-                path: path.clone(),
-                source: e.error,
-            })?;
+        let unwritable = |source| VideoError::Unwritable {
+            path: path.clone(),
+            source,
+        };
+        out.into_inner()
+            .map_err(|e| unwritable(e.into_error()))?
+            .commit()
+            .map_err(unwritable)?;
         Ok(path)
     }
 }
