@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 
 use gaitforge::env::{EnvConfig, VecEnv};
 use gaitforge::eval::{
-    Clips, EvalError, MarchPolicy, PlayConfig, StairsError, StairsEvalConfig, ZeroPolicy,
-    eval_stairs, eval_stairs_filmed, evaluation_config, play,
+    Clips, EvalError, GaitEvalConfig, MarchPolicy, PlayConfig, StairsError, StairsEvalConfig,
+    ZeroPolicy, eval_gait, eval_gait_filmed, eval_stairs, eval_stairs_filmed, evaluation_config,
+    play,
 };
 use gaitforge::mj::{GL_PACKAGES, GlContext, GlError, RenderError, Renderer};
 use gaitforge::robot::robot_config_path;
@@ -455,6 +456,48 @@ fn stair_clips_film_each_test_and_leave_the_report_unchanged() {
     for c in clips.written() {
         assert!(c.path.is_file(), "{}", c.path.display());
         assert!(c.stats.frames >= 2, "{c:?}");
+    }
+}
+
+#[test]
+fn gait_clips_film_each_command_and_leave_the_report_unchanged() {
+    let mut cfg = GaitEvalConfig::default();
+    for c in &mut cfg.commands {
+        c.seconds = 1.0;
+    }
+    cfg.discard_s = 0.2;
+    let opts = VideoOptions {
+        size: VideoSize {
+            width: 64,
+            height: 48,
+        },
+        fps: 5,
+        ..VideoOptions::default()
+    };
+    let mut clips = Clips::new(&scratch("gait_clips"), opts, false).unwrap();
+    let robot = robot_config_path("hexapod");
+    let env_cfg = evaluation_config(&EnvConfig::default());
+    let mut env = VecEnv::new(&robot, None, env_cfg.clone(), 1).unwrap();
+    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05).unwrap();
+    let filmed = match eval_gait_filmed(&mut env, &mut policy, &cfg, Some(&mut clips)) {
+        Ok(r) => r,
+        Err(EvalError::Video(VideoError::Render(RenderError::Gl(e)))) => {
+            println!("gait clips: skipped, no headless OpenGL here: {e}");
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    let mut env = VecEnv::new(&robot, None, env_cfg, 1).unwrap();
+    let mut policy = MarchPolicy::new(env.robot(), env.policy_dt(), 0.05).unwrap();
+    let plain = eval_gait(&mut env, &mut policy, &cfg).unwrap();
+    assert_eq!(filmed, plain, "filming changes nothing measured");
+    let names: Vec<&str> = clips.written().iter().map(|c| c.name.as_str()).collect();
+    let commands: Vec<&str> = cfg.commands.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, commands, "one clip per command, in order");
+    for c in clips.written() {
+        // 1 s at 5 fps, plus the clip's first frame.
+        assert_eq!(c.stats.frames, 6, "{c:?}");
+        assert_eq!(decode_mp4(&c.path).len(), 6, "{}", c.path.display());
     }
 }
 
