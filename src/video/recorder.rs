@@ -1,5 +1,5 @@
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use crate::env::VecEnv;
 use crate::mj::{RenderSettings, Renderer, TrackingCamera};
@@ -71,7 +71,7 @@ impl std::fmt::Debug for VideoRecorder {
 }
 
 /// The camera distance for a robot whose base stands `base_height` m high: about 5.5 times
-/// that, so that a 0.2 m hexapod and a 0.55 m B2 fill the frame alike.
+/// that, so that the 0.23 m hexapod and the 0.52 m B2 fill the frame alike.
 pub fn camera_distance(base_height: f64) -> f64 {
     (5.5 * base_height).clamp(0.8, 6.0)
 }
@@ -147,11 +147,10 @@ impl VideoRecorder {
 
     /// Closes the file under its name.
     pub fn finish(self) -> Result<(PathBuf, VideoStats), VideoError> {
-        let stats = self.stats;
+        let mut stats = self.stats;
         let t = Instant::now();
         let path = self.writer.finish()?;
-        let mut stats = stats;
-        stats.encode_s += Duration::as_secs_f64(&t.elapsed());
+        stats.encode_s += t.elapsed().as_secs_f64();
         Ok((path, stats))
     }
 }
