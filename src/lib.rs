@@ -11,6 +11,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod config;
 pub mod control;
+pub mod dist;
 pub mod env;
 pub mod eval;
 pub mod export;

@@ -124,6 +124,9 @@ pub struct VecEnv {
     /// and distance over this, so a shortened first episode does not read as a poor one.
     episode_budget: Vec<f64>,
     arena: ArenaSize,
+    /// The envs this VecEnv steps, as indices into the run's `cfg.num_envs` (all of them
+    /// except in a data-parallel run, docs/cluster.md). Local env i is env `shard.start + i`.
+    shard: std::ops::Range<usize>,
 }
 
 /// Errors from building the environment.
@@ -165,7 +168,26 @@ impl VecEnv {
         cfg: EnvConfig,
         threads: usize,
     ) -> Result<VecEnv, EnvError> {
+        let all = 0..cfg.num_envs;
+        VecEnv::new_shard(robot_config, terrain, cfg, threads, all)
+    }
+
+    /// The envs `shard` of the `cfg.num_envs` a run has: each steps, draws and climbs the
+    /// curriculum exactly as it would among all of them (its streams, terrain column and
+    /// starting level are functions of its index in the whole run).
+    pub fn new_shard(
+        robot_config: &Path,
+        terrain: Option<&Path>,
+        cfg: EnvConfig,
+        threads: usize,
+        shard: std::ops::Range<usize>,
+    ) -> Result<VecEnv, EnvError> {
         validate(&cfg)?;
+        assert!(
+            shard.end <= cfg.num_envs,
+            "envs {shard:?} of a run of {}",
+            cfg.num_envs
+        );
         let robot = Robot::load(robot_config)?;
         let (robot, ground, curriculum, scan_cfg) = match terrain {
             None => (robot, Ground::Flat, None, ScanConfig::default()),
@@ -242,7 +264,7 @@ impl VecEnv {
         let actor_layout = ObsLayout::new(&shape, &cfg.actor_obs);
         let critic_layout = ObsLayout::new(&shape, &cfg.critic_obs);
         let amp_layout = ObsLayout::new(&shape, &[ObsBlock::AmpState]);
-        let n = cfg.num_envs;
+        let n = shard.len();
         let buffers = EnvBuffers {
             actor_obs: vec![0.0; n * actor_layout.size],
             critic_obs: vec![0.0; n * critic_layout.size],
@@ -278,6 +300,7 @@ impl VecEnv {
             tracking_sums: vec![0.0; n],
             episode_budget: vec![0.0; n],
             arena,
+            shard,
         };
         env.build_slots();
         let whole = env.max_episode_steps() as f64;
@@ -286,15 +309,17 @@ impl VecEnv {
     }
 
     fn build_slots(&mut self) {
+        let first = self.shard.start;
         for i in 0..self.num_envs() {
-            self.origins[i] = self.spawn_origin(i);
+            self.origins[i] = self.spawn_origin(first + i);
         }
         let origins = &self.origins;
         let cx = self.shared.context();
+        let shard = self.shard.clone();
         let slots: Vec<EnvSlot> = self.pool_threads.install(|| {
-            (0..cx.cfg.num_envs)
+            shard
                 .into_par_iter()
-                .map(|i| EnvSlot::new(i, &cx, origins[i]))
+                .map(|g| EnvSlot::new(g, &cx, origins[g - first]))
                 .collect()
         });
         self.slots = slots;
@@ -318,8 +343,17 @@ impl VecEnv {
         self.pool_threads.current_num_threads()
     }
 
+    /// Envs this VecEnv steps (all of the run's, except in a data-parallel run).
     pub fn num_envs(&self) -> usize {
+        self.shard.len()
+    }
+    /// Envs of the whole run (`cfg.num_envs`), across every rank.
+    pub fn total_envs(&self) -> usize {
         self.shared.cfg.num_envs
+    }
+    /// The run's envs this VecEnv steps.
+    pub fn shard(&self) -> std::ops::Range<usize> {
+        self.shard.clone()
     }
     pub fn num_actions(&self) -> usize {
         self.shared.robot.dof()
@@ -373,12 +407,31 @@ impl VecEnv {
             return Err("this run has no terrain curriculum".into());
         };
         curriculum.restore(state)?;
+        let first = self.shard.start;
         for (i, slot) in self.slots.iter_mut().enumerate() {
-            self.origins[i] = curriculum.origin(i);
-            slot.constant_yaw = curriculum.constant_yaw(i);
+            self.origins[i] = curriculum.origin(first + i);
+            slot.constant_yaw = curriculum.constant_yaw(first + i);
         }
         self.reset_all();
         Ok(())
+    }
+    /// The levels and flags of this VecEnv's own envs (its shard of the run's).
+    pub fn own_curriculum_state(&self) -> Option<CurriculumState> {
+        let state = self.curriculum_state()?;
+        let r = self.shard.clone();
+        Some(CurriculumState {
+            levels: state.levels[r.clone()].to_vec(),
+            constant_yaw: state.constant_yaw[r].to_vec(),
+        })
+    }
+    /// Takes the whole run's levels and flags as `state` records them without moving this
+    /// VecEnv's envs (which `state` must match): the other ranks' envs, for the level columns
+    /// and checkpoints of a data-parallel run.
+    pub fn adopt_curriculum(&mut self, state: &CurriculumState) -> Result<(), String> {
+        let Some(curriculum) = &mut self.curriculum else {
+            return Err("this run has no terrain curriculum".into());
+        };
+        curriculum.restore(state)
     }
     /// The per-env arena and where its size came from.
     pub fn arena(&self) -> ArenaSize {
@@ -445,13 +498,14 @@ impl VecEnv {
 
     /// Resets every env (a new episode everywhere) and recomputes the observations.
     pub fn reset_all(&mut self) {
+        let first = self.shard.start;
         let origins = &self.origins;
         let cx = self.shared.context();
         let slots = &mut self.slots;
         self.pool_threads.install(|| {
             slots
                 .par_iter_mut()
-                .for_each(|slot| slot.reset(&cx, origins[slot.index]))
+                .for_each(|slot| slot.reset(&cx, origins[slot.index - first]))
         });
         self.tracking_sums.fill(0.0);
         self.episode_budget
@@ -558,15 +612,17 @@ impl VecEnv {
                         * (budget / max_steps),
                     tracking: self.tracking_sums[i] / budget,
                 };
-                curriculum.update(i, &stats);
-                self.origins[i] = curriculum.origin(i);
-                self.slots[i].constant_yaw = curriculum.constant_yaw(i);
+                let g = self.shard.start + i;
+                curriculum.update(g, &stats);
+                self.origins[i] = curriculum.origin(g);
+                self.slots[i].constant_yaw = curriculum.constant_yaw(g);
             }
             self.tracking_sums[i] = 0.0;
             self.episode_budget[i] = max_steps;
             self.finished.push(summary);
         }
         if reset_any {
+            let first = self.shard.start;
             let origins = &self.origins;
             let dones = &self.buffers.dones;
             let cx = self.shared.context();
@@ -577,7 +633,7 @@ impl VecEnv {
                     .zip(dones.par_iter())
                     .for_each(|(slot, done)| {
                         if *done {
-                            slot.reset(&cx, origins[slot.index]);
+                            slot.reset(&cx, origins[slot.index - first]);
                         }
                     })
             });

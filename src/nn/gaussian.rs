@@ -108,6 +108,14 @@ impl DiagGaussian {
             *x = m + s.exp() * standard_normal(rng);
         }
     }
+
+    /// Advances `rng` past `n` action components' draws, as [`DiagGaussian::sample`] would
+    /// (another rank's envs of a data-parallel run).
+    pub fn skip(rng: &mut ChaCha8Rng, n: usize) {
+        for _ in 0..n {
+            standard_normal(rng);
+        }
+    }
 }
 
 #[cfg(test)]

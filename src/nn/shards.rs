@@ -5,11 +5,17 @@
 //! and statistics (`S`), using scratch tapes (`W`) that belong to the worker thread (so memory
 //! grows with threads, not shards). The shard gradients are then summed in shard order
 //! ([`reduce_in_order`]), so the result is bitwise identical for 1, 2 or 16 threads.
+//!
+//! In a data-parallel run (docs/cluster.md) the shards are split over the ranks: each rank
+//! runs its contiguous share, and [`Shards::reduce`] adds the shard gradients across ranks in
+//! the same shard order, so K ranks give the bits of one process.
 
 use std::ops::Range;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
+
+use crate::dist::{Comm, Solo, all_gather, ordered_sum, share};
 
 /// The contiguous range of shard `i` of `n` samples split `shards` ways (sizes differ by <= 1).
 pub fn shard_range(n: usize, shards: usize, i: usize) -> Range<usize> {
@@ -22,6 +28,16 @@ pub struct Shards<S, W> {
     shards: Vec<S>,
     workers: Vec<Mutex<W>>,
     make_worker: Box<dyn Fn() -> W + Send + Sync>,
+    comm: Arc<dyn Comm>,
+    /// The shards this rank computes (all of them in one process).
+    owned: Range<usize>,
+}
+
+/// Per-shard statistics that travel between ranks as a fixed number of f64s.
+pub trait FlatSums: Default {
+    const LEN: usize;
+    fn write(&self, out: &mut Vec<f64>);
+    fn read(values: &[f64]) -> Self;
 }
 
 impl<S: Send, W: Send> Shards<S, W> {
@@ -36,7 +52,62 @@ impl<S: Send, W: Send> Shards<S, W> {
             shards: (0..n).map(make_shard).collect(),
             workers: Vec::new(),
             make_worker: Box::new(make_worker),
+            comm: Arc::new(Solo),
+            owned: 0..n,
         }
+    }
+
+    /// Splits the shards over the ranks of `comm` (each rank runs its share). Needs at least
+    /// as many shards as ranks.
+    pub fn set_comm(&mut self, comm: Arc<dyn Comm>) {
+        let n = self.shards.len();
+        assert!(
+            n >= comm.size(),
+            "{n} gradient shards cannot be split over {} ranks",
+            comm.size()
+        );
+        self.owned = share(n, comm.size(), comm.rank());
+        self.comm = comm;
+    }
+
+    /// The shards this rank runs.
+    pub fn owned(&self) -> Range<usize> {
+        self.owned.clone()
+    }
+
+    /// `out[k] = sum_s part(s)[k]` over all shards of all ranks, in shard order.
+    pub fn reduce(&self, part: impl Fn(&S) -> &[f32] + Sync, out: &mut [f32])
+    where
+        S: Sync,
+    {
+        let mine = &self.shards[self.owned.clone()];
+        if self.comm.size() == 1 {
+            return reduce_in_order(mine, part, out);
+        }
+        ordered_sum(&*self.comm, out, |out, first| {
+            for (k, s) in mine.iter().enumerate() {
+                let values = part(s);
+                if first && k == 0 {
+                    out.copy_from_slice(values);
+                } else {
+                    out.par_chunks_mut(4096)
+                        .zip(values.par_chunks(4096))
+                        .for_each(|(o, v)| o.iter_mut().zip(v).for_each(|(o, v)| *o += v));
+                }
+            }
+        });
+    }
+
+    /// The statistics of every shard of every rank, in shard order.
+    pub fn gather_sums<T: FlatSums>(&self, sums: impl Fn(&S) -> &T) -> Vec<T> {
+        let mut flat = Vec::with_capacity(self.owned.len() * T::LEN);
+        for s in &self.shards[self.owned.clone()] {
+            sums(s).write(&mut flat);
+        }
+        all_gather(&*self.comm, &flat)
+            .chunks(T::LEN)
+            .map(T::read)
+            .collect()
     }
 
     /// Number of shards.
@@ -59,18 +130,23 @@ impl<S: Send, W: Send> Shards<S, W> {
         &mut self.shards
     }
 
-    /// Runs `f(shard_index, shard, scratch)` for every shard on the current rayon pool.
+    /// Runs `f(shard_index, shard, scratch)` for every shard this rank owns on the current
+    /// rayon pool.
     pub fn run(&mut self, f: impl Fn(usize, &mut S, &mut W) + Sync) {
         let threads = rayon::current_num_threads();
         while self.workers.len() < threads {
             self.workers.push(Mutex::new((self.make_worker)()));
         }
         let workers = &self.workers;
-        self.shards.par_iter_mut().enumerate().for_each(|(i, s)| {
-            let w = rayon::current_thread_index().unwrap_or(0) % workers.len();
-            let mut guard = workers[w].lock().unwrap_or_else(|e| e.into_inner());
-            f(i, s, &mut guard);
-        });
+        let first = self.owned.start;
+        self.shards[self.owned.clone()]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, s)| {
+                let w = rayon::current_thread_index().unwrap_or(0) % workers.len();
+                let mut guard = workers[w].lock().unwrap_or_else(|e| e.into_inner());
+                f(first + i, s, &mut guard);
+            });
     }
 }
 

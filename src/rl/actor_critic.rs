@@ -98,10 +98,38 @@ pub struct PolicyOutput {
     pub log_std: Vec<f32>,
 }
 
-/// Scratch for batched policy queries (one tape per rayon thread).
-#[derive(Debug, Default)]
+/// Scratch for batched policy queries (one tape per rayon thread) and the tile they run in:
+/// envs go through the networks `tile` at a time, in tiles that start at multiples of `tile`.
+#[derive(Debug)]
 pub struct ActWorkspace {
     tapes: Vec<Mutex<AcTape>>,
+    tile: usize,
+}
+
+/// Envs per forward tile unless a workspace says otherwise (`ppo.tile`'s default).
+pub const ACT_TILE: usize = 256;
+
+impl Default for ActWorkspace {
+    fn default() -> Self {
+        ActWorkspace::with_tile(ACT_TILE)
+    }
+}
+
+impl ActWorkspace {
+    /// Scratch that runs envs through the networks `tile` at a time (a data-parallel run
+    /// splits its envs in whole tiles of this size, so every rank forms the tiles one process
+    /// would, docs/cluster.md).
+    pub fn with_tile(tile: usize) -> Self {
+        assert!(tile > 0, "act workspace: tile must be positive");
+        ActWorkspace {
+            tapes: Vec::new(),
+            tile,
+        }
+    }
+
+    pub fn tile(&self) -> usize {
+        self.tile
+    }
 }
 
 /// Actor, critic and Gaussian head over one parameter store.
@@ -623,7 +651,7 @@ impl ActorCritic {
         values: &mut [f32],
         latents: Option<&mut [f32]>,
     ) {
-        const TILE: usize = 256;
+        let tile = ws.tile;
         assert!(
             obs.len().is_multiple_of(self.obs_dim),
             "actor-critic: obs is not [envs x {}]",
@@ -642,22 +670,22 @@ impl ActorCritic {
             );
         }
         while ws.tapes.len() < rayon::current_num_threads() {
-            ws.tapes.push(Mutex::new(self.tape(TILE)));
+            ws.tapes.push(Mutex::new(self.tape(tile)));
         }
         let tapes = &ws.tapes;
         let (od, ad, cd) = (self.obs_dim, self.act_dim, self.critic_obs_dim.unwrap_or(0));
         let ld = self.latent_dim();
         let mut lat_chunks: Vec<Option<&mut [f32]>> = match latents {
-            Some(l) => l.chunks_mut(TILE * ld).map(Some).collect(),
-            None => (0..envs.div_ceil(TILE)).map(|_| None).collect(),
+            Some(l) => l.chunks_mut(tile * ld).map(Some).collect(),
+            None => (0..envs.div_ceil(tile)).map(|_| None).collect(),
         };
-        mu.par_chunks_mut(TILE * ad)
-            .zip(values.par_chunks_mut(TILE))
+        mu.par_chunks_mut(tile * ad)
+            .zip(values.par_chunks_mut(tile))
             .zip(lat_chunks.par_iter_mut())
             .enumerate()
             .for_each(|(k, ((mu_t, v_t), lat_t))| {
                 let b = v_t.len();
-                let lo = k * TILE;
+                let lo = k * tile;
                 let w = rayon::current_thread_index().unwrap_or(0) % tapes.len();
                 let mut tape = tapes[w].lock().unwrap_or_else(|e| e.into_inner());
                 let o = &obs[lo * od..(lo + b) * od];
@@ -685,6 +713,22 @@ impl ActorCritic {
         ws: &mut ActWorkspace,
         out: &mut PolicyOutput,
     ) {
+        self.act_among(obs, critic_obs, (0, 0), rng, ws, out);
+    }
+
+    /// [`ActorCritic::act`] for envs that are a contiguous part of a larger batch, with
+    /// `others.0` envs before them and `others.1` after (the other ranks' of a data-parallel
+    /// run): `rng` advances past those envs' draws too, so every env samples the noise it
+    /// would in one batch and the stream ends where one process's would.
+    pub fn act_among(
+        &self,
+        obs: &[f32],
+        critic_obs: Option<&[f32]>,
+        others: (usize, usize),
+        rng: &mut ChaCha8Rng,
+        ws: &mut ActWorkspace,
+        out: &mut PolicyOutput,
+    ) {
         let envs = obs.len() / self.obs_dim;
         let a = self.act_dim;
         out.actions.resize(envs * a, 0.0);
@@ -694,6 +738,7 @@ impl ActorCritic {
         out.log_probs.resize(envs, 0.0);
         self.evaluate(obs, critic_obs, ws, &mut out.mu, &mut out.values);
         let ls = self.head.log_std(self.params.values());
+        DiagGaussian::skip(rng, others.0 * a);
         for e in 0..envs {
             let r = e * a..(e + 1) * a;
             DiagGaussian::sample(&out.mu[r.clone()], ls, rng, &mut out.actions[r.clone()]);
@@ -701,6 +746,7 @@ impl ActorCritic {
                 DiagGaussian::log_prob(&out.mu[r.clone()], ls, &out.actions[r.clone()]);
             out.log_std[r].copy_from_slice(ls);
         }
+        DiagGaussian::skip(rng, others.1 * a);
     }
 }
 

@@ -24,7 +24,7 @@ use super::config::{LrSchedule, PpoConfig};
 use super::ppo_loss::{LossCoefs, LossSums, TileData, tile_loss};
 use super::storage::RolloutStorage;
 use crate::nn::clip::clip_grad_norm;
-use crate::nn::shards::{reduce_in_order, shard_range};
+use crate::nn::shards::shard_range;
 use crate::nn::{Adam, DiagGaussian, Shards};
 
 /// Averages over the minibatches of one update. Serialized, these are the update's columns of
@@ -249,16 +249,21 @@ impl Ppo {
                 lo = hi;
             }
         });
-        reduce_in_order(self.shards.shards(), |s| &s.grads, &mut self.grads);
+        self.shards.reduce(|s| &s.grads, &mut self.grads);
         // Entropy bonus: d(-c_e mean H)/d log_std_k = -c_e.
         for g in &mut self.grads[ls_range] {
             *g -= self.cfg.entropy_coef;
         }
         let mut sums = LossSums::default();
-        for s in self.shards.shards() {
-            sums.add(&s.sums);
+        for s in self.shards.gather_sums(|s| &s.sums) {
+            sums.add(&s);
         }
         sums
+    }
+
+    /// Splits the gradient shards over the ranks of `comm` (docs/cluster.md).
+    pub fn set_comm(&mut self, comm: std::sync::Arc<dyn crate::dist::Comm>) {
+        self.shards.set_comm(comm);
     }
 
     /// One PPO update (epochs x minibatches) on a rollout whose returns are computed.

@@ -65,6 +65,21 @@ pub struct LossSums {
     pub clipped: f64,
 }
 
+impl crate::nn::shards::FlatSums for LossSums {
+    const LEN: usize = 4;
+    fn write(&self, out: &mut Vec<f64>) {
+        out.extend([self.surrogate, self.value, self.kl, self.clipped]);
+    }
+    fn read(v: &[f64]) -> Self {
+        LossSums {
+            surrogate: v[0],
+            value: v[1],
+            kl: v[2],
+            clipped: v[3],
+        }
+    }
+}
+
 impl LossSums {
     /// Adds another partial sum.
     pub fn add(&mut self, o: &LossSums) {

@@ -19,6 +19,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::TrainConfig;
+use super::ranks::Ranks;
 use super::stage::Stage;
 use crate::checkpoint::{self, CheckpointMeta};
 use crate::env::VecEnv;
@@ -94,6 +95,11 @@ pub struct AmpStage {
     score_seconds: f64,
     saturation: SaturationWatch,
     warning: Option<String>,
+    /// A data-parallel run's ranks; their transitions reach the replay buffer together.
+    ranks: Option<Ranks>,
+    /// This rank's (s_t, s_t+1) of the rollout so far, `[steps, envs, state_dim]` each.
+    pending_states: Vec<f32>,
+    pending_next: Vec<f32>,
 }
 
 /// Counts iterations in a row with a saturated discriminator; one warning per streak.
@@ -150,7 +156,41 @@ impl AmpStage {
             score_seconds: 0.0,
             saturation: SaturationWatch::default(),
             warning: None,
+            ranks: None,
+            pending_states: Vec::new(),
+            pending_next: Vec::new(),
         })
+    }
+
+    /// Runs as one rank of `ranks` (docs/cluster.md): the discriminator's gradient shards are
+    /// split over the ranks, and every rank's transitions enter the replay buffer in the order
+    /// one process would insert them.
+    pub fn with_ranks(mut self, ranks: &Ranks) -> AmpStage {
+        if !ranks.is_solo() {
+            self.amp.set_comm(std::sync::Arc::clone(&ranks.comm));
+            self.ranks = Some(ranks.clone());
+        }
+        self
+    }
+
+    /// Inserts every rank's transitions of the rollout, step by step, into the replay
+    /// buffer; returns the whole run's style-reward sum and count.
+    fn insert_gathered(&mut self, ranks: &Ranks) -> (f64, usize) {
+        let d = self.replay.state_dim();
+        let n = ranks.total_envs;
+        let steps = self.pending_states.len() / (d * self.style.len()).max(1);
+        let mut states = vec![0.0; steps * n * d];
+        let mut next = vec![0.0; steps * n * d];
+        ranks.gather_steps_into(&self.pending_states, &mut states, steps, d);
+        ranks.gather_steps_into(&self.pending_next, &mut next, steps, d);
+        for t in 0..steps {
+            let rows = t * n * d..(t + 1) * n * d;
+            self.replay.insert(&states[rows.clone()], &next[rows]);
+        }
+        self.pending_states.clear();
+        self.pending_next.clear();
+        let sums = ranks.sum(&[self.style_sum, self.style_count as f64]);
+        (sums[0], sums[1] as usize)
     }
 }
 
@@ -204,7 +244,12 @@ impl Stage for AmpStage {
         }
         self.style_sum += self.style.iter().map(|&s| s as f64).sum::<f64>();
         self.style_count += self.style.len();
-        self.replay.insert(&self.state, next);
+        if self.ranks.is_some() {
+            self.pending_states.extend_from_slice(&self.state);
+            self.pending_next.extend_from_slice(next);
+        } else {
+            self.replay.insert(&self.state, next);
+        }
         self.state.copy_from_slice(&env.buffers.amp_obs);
         self.score_seconds += started.elapsed().as_secs_f64();
     }
@@ -224,6 +269,10 @@ impl Stage for AmpStage {
         };
         let (updates, batch) = (cfg.updates_per_iteration, cfg.batch_size);
         let started = Instant::now();
+        if let Some(ranks) = self.ranks.take() {
+            (self.style_sum, self.style_count) = self.insert_gathered(&ranks);
+            self.ranks = Some(ranks);
+        }
         let stats = self
             .amp
             .update(&self.replay, &self.expert, updates, batch, lr, rng);

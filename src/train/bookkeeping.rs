@@ -96,7 +96,7 @@ impl Bookkeeping {
             checkpoints,
             progress,
             checkpoint_every: cfg.checkpoint_every,
-            steps_per_iteration: cfg.ppo.num_steps_per_env * env.num_envs(),
+            steps_per_iteration: cfg.ppo.num_steps_per_env * env.total_envs(),
             term_names: env.reward_term_names(),
         }
     }

@@ -11,6 +11,7 @@ mod layout_check;
 mod level_columns;
 mod metrics;
 mod progress;
+mod ranks;
 mod rollout;
 mod run_state;
 mod stage;
@@ -29,5 +30,7 @@ pub use iteration_row::{IterationRow, RewardTerms};
 pub use layout_check::{check_collider, check_layouts};
 pub use level_columns::LevelColumns;
 pub use metrics::{Continued, MetricsCsv, MetricsError};
-pub use trainer::{CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainOutcome, train};
+pub use trainer::{
+    CHECKPOINT_FILE, CONFIG_FILE, METRICS_FILE, RunOptions, TrainOutcome, train, train_as,
+};
 pub use warm_start::warm_start;

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use rand_chacha::ChaCha8Rng;
 
+use super::ranks::Ranks;
 use super::stage::Stage;
 use crate::env::{EpisodeEnd, EpisodeSummary, VecEnv};
 use crate::rl::{
@@ -82,8 +83,8 @@ pub struct Rollout {
 }
 
 impl Rollout {
-    /// Buffers for `steps` steps of every env of `env`.
-    pub fn new(env: &VecEnv, steps: usize) -> Self {
+    /// Buffers for `steps` steps of every env of `env`; the policy runs `tile` envs at a time.
+    pub fn new(env: &VecEnv, steps: usize, tile: usize) -> Self {
         let n = env.num_envs();
         let (obs, critic, actions) = (
             env.actor_layout.size,
@@ -93,7 +94,7 @@ impl Rollout {
         Rollout {
             storage: RolloutStorage::new(steps, n, obs, Some(critic), actions),
             steps,
-            ws: ActWorkspace::default(),
+            ws: ActWorkspace::with_tile(tile),
             out: PolicyOutput::default(),
             obs: vec![0.0; n * obs],
             critic_obs: vec![0.0; n * critic],
@@ -102,13 +103,14 @@ impl Rollout {
     }
 
     /// Steps every env `steps` times with actions sampled from `rng` and stores the
-    /// transitions, rewards shaped by `stage`. `None` when `stop` was raised mid-rollout: the
-    /// partial rollout is dropped.
+    /// transitions, rewards shaped by `stage`. `None` when `stop` was raised mid-rollout (on
+    /// any rank): the partial rollout is dropped. The summary's sums are this rank's.
     pub fn collect(
         &mut self,
         env: &mut VecEnv,
         ac: &ActorCritic,
         stage: &mut impl Stage,
+        ranks: &Ranks,
         rng: &mut ChaCha8Rng,
         stop: &AtomicBool,
     ) -> Result<Option<RolloutSummary>, StorageError> {
@@ -119,7 +121,15 @@ impl Rollout {
             self.obs.copy_from_slice(&env.buffers.actor_obs);
             self.critic_obs.copy_from_slice(&env.buffers.critic_obs);
             let out = &mut self.out;
-            ac.act(&self.obs, Some(&self.critic_obs), rng, &mut self.ws, out);
+            let others = ranks.others();
+            ac.act_among(
+                &self.obs,
+                Some(&self.critic_obs),
+                others,
+                rng,
+                &mut self.ws,
+                out,
+            );
             env.step(&out.actions);
             self.rewards.copy_from_slice(&env.buffers.rewards);
             stage.shape_rewards(env, &mut self.rewards);
@@ -139,7 +149,7 @@ impl Rollout {
             for episode in &env.finished {
                 finished.add(episode);
             }
-            if stop.load(Ordering::Relaxed) {
+            if ranks.any_stop(stop.load(Ordering::Relaxed)) {
                 break;
             }
         }

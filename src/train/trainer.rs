@@ -5,6 +5,7 @@
 //! A stage's own rewards, update and columns plug in through [`super::stage::Stage`].
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
@@ -20,6 +21,7 @@ use super::layout_check::{check_collider, check_layouts};
 use super::level_columns::LevelColumns;
 use super::metrics::{Continued, MetricsCsv};
 use super::progress::Progress;
+use super::ranks::Ranks;
 use super::rollout::Rollout;
 use super::run_state::RunState;
 use super::stage::{PlainPpo, Stage};
@@ -27,6 +29,7 @@ use super::update::Learner;
 use super::warm_start::warm_start;
 use crate::atomic_write::remove_stale_temp_files;
 use crate::config::Validate;
+use crate::dist::{Comm, Solo};
 use crate::env::VecEnv;
 use crate::mj::TerrainCollider;
 use crate::rl::{ActorCritic, Ppo};
@@ -69,25 +72,95 @@ pub fn train(
     opts: &RunOptions,
     stop: &AtomicBool,
 ) -> anyhow::Result<TrainOutcome> {
+    train_as(Arc::new(Solo), cfg, out_dir, opts, stop)
+}
+
+/// [`train`] as one rank of the data-parallel run `comm` (docs/cluster.md): this rank steps
+/// its share of the envs, the update runs on every rank's rollout with the gradient shards
+/// split, and rank 0 writes the run folder. Any number of ranks gives the parameters of one
+/// process, bit for bit.
+pub fn train_as(
+    comm: Arc<dyn Comm>,
+    cfg: &TrainConfig,
+    out_dir: &Path,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<TrainOutcome> {
     // Configs loaded from files are checked at load; one built in code is checked here, before
     // the run folder exists.
     cfg.validate().context("the training config")?;
-    std::fs::create_dir_all(out_dir)
-        .with_context(|| format!("cannot create the run folder {}", out_dir.display()))?;
+    let ranks = Ranks::new(comm, cfg.env.num_envs, split_unit(cfg));
+    check_split(cfg, &ranks)?;
+    if ranks.is_root() {
+        std::fs::create_dir_all(out_dir)
+            .with_context(|| format!("cannot create the run folder {}", out_dir.display()))?;
+    }
     let threads = cfg.threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .context("starting the worker threads")?;
     pool.install(|| {
-        let env = build_env(cfg)?;
+        let env = build_env(cfg, ranks.shard())?;
         if cfg.experience.is_empty() {
-            run(cfg, out_dir, opts, stop, env, &mut PlainPpo)
+            run(cfg, out_dir, opts, stop, env, &ranks, &mut PlainPpo)
         } else {
-            let mut stage = AmpStage::new(cfg, &env)?;
-            run(cfg, out_dir, opts, stop, env, &mut stage)
+            let mut stage = AmpStage::new(cfg, &env)?.with_ranks(&ranks);
+            run(cfg, out_dir, opts, stop, env, &ranks, &mut stage)
         }
     })
+}
+
+/// The envs a data-parallel run hands out together: whole forward tiles of the policy
+/// (`ppo.tile`) and of the discriminator's scoring (`amp.tile`), so every rank runs the
+/// networks on exactly the tiles one process would (docs/cluster.md).
+fn split_unit(cfg: &TrainConfig) -> usize {
+    let gcd = |mut a: usize, mut b: usize| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    let (p, a) = (cfg.ppo.tile, cfg.amp.tile);
+    if cfg.experience.is_empty() {
+        p
+    } else {
+        p / gcd(p, a) * a
+    }
+}
+
+/// Refuses a split the run cannot make: every rank needs envs and gradient shards.
+fn check_split(cfg: &TrainConfig, ranks: &Ranks) -> anyhow::Result<()> {
+    let k = ranks.comm.size();
+    if k == 1 {
+        return Ok(());
+    }
+    let mut short = Vec::new();
+    let unit = ranks.unit;
+    if cfg.env.num_envs.div_ceil(unit) < k {
+        short.push(format!(
+            "tiles of {unit} envs (env.num_envs = {} in tiles of ppo.tile{})",
+            cfg.env.num_envs,
+            if cfg.experience.is_empty() {
+                ""
+            } else {
+                " and amp.tile"
+            }
+        ));
+    }
+    if cfg.ppo.grad_shards < k {
+        short.push(format!("ppo.grad_shards = {}", cfg.ppo.grad_shards));
+    }
+    if !cfg.experience.is_empty() && cfg.amp.grad_shards < k {
+        short.push(format!("amp.grad_shards = {}", cfg.amp.grad_shards));
+    }
+    if short.is_empty() {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "{k} ranks need at least {k} of each of: {} (each rank takes a share of them); raise          them with --set or run fewer ranks",
+        short.join(", ")
+    )
 }
 
 /// The random stream of iteration `iteration` (0-based): a resumed run samples exactly as an
@@ -103,6 +176,7 @@ fn run(
     opts: &RunOptions,
     stop: &AtomicBool,
     mut env: VecEnv,
+    ranks: &Ranks,
     stage: &mut impl Stage,
 ) -> anyhow::Result<TrainOutcome> {
     let mut ac = ActorCritic::new(
@@ -112,45 +186,63 @@ fn run(
         env.num_actions(),
     );
     let mut ppo = Ppo::new(cfg.ppo.clone(), &ac);
+    if !ranks.is_solo() {
+        ppo.set_comm(Arc::clone(&ranks.comm));
+    }
     let checkpoints = CheckpointWriter::new(out_dir.join(CHECKPOINT_FILE), &env, cfg);
     let start_iteration = if opts.resume {
-        let iteration =
-            resume_from_checkpoint(cfg, out_dir, &checkpoints.path, &mut env, &mut ac, &mut ppo)?;
+        let iteration = resume_from_checkpoint(
+            cfg,
+            out_dir,
+            &checkpoints.path,
+            ranks,
+            &mut env,
+            &mut ac,
+            &mut ppo,
+        )?;
         stage.resume(out_dir, iteration, &env)?;
         iteration
     } else {
         if let Some(source) = cfg.init_from_path() {
             let copied = warm_start(&source, &env, &mut ac)?;
-            eprintln!("{copied}");
+            if ranks.is_root() {
+                eprintln!("{copied}");
+            }
         }
         0
     };
-    write_config(cfg, out_dir)?;
-    let mut columns = IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
-    columns.extend(LevelColumns::of(&env).names);
-    columns.extend(stage.column_names());
-    let metrics = open_metrics(
-        out_dir,
-        columns,
-        env.terrain_collider(),
-        opts.resume.then_some(start_iteration),
-    )?;
-    let mut rollout = Rollout::new(&env, cfg.ppo.num_steps_per_env);
-    let mut learner = Learner::new(&env);
-    let progress = Progress::new(opts.progress, cfg.iterations, start_iteration);
-    let mut books = Bookkeeping::new(metrics, checkpoints, progress, &env, cfg);
+    let mut books = if ranks.is_root() {
+        write_config(cfg, out_dir)?;
+        let mut columns =
+            IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
+        columns.extend(LevelColumns::of(&env).names);
+        columns.extend(stage.column_names());
+        let metrics = open_metrics(
+            out_dir,
+            columns,
+            env.terrain_collider(),
+            opts.resume.then_some(start_iteration),
+        )?;
+        let progress = Progress::new(opts.progress, cfg.iterations, start_iteration);
+        Some(Bookkeeping::new(metrics, checkpoints, progress, &env, cfg))
+    } else {
+        None
+    };
+    let (steps, tile) = (cfg.ppo.num_steps_per_env, cfg.ppo.tile);
+    let mut rollout = Rollout::new(&env, steps, tile);
+    let mut learner = Learner::new(&env, ranks.clone(), steps, tile);
 
     let mut state = RunState::new(start_iteration);
     while state.iteration < cfg.iterations {
-        if stop.load(Ordering::Relaxed) {
+        if ranks.any_stop(stop.load(Ordering::Relaxed)) {
             state.interrupted = true;
             break;
         }
         let mut rng = iteration_rng(cfg.seed, state.iteration);
         let collected = rollout
-            .collect(&mut env, &ac, stage, &mut rng, stop)
+            .collect(&mut env, &ac, stage, ranks, &mut rng, stop)
             .context("rollout storage")?;
-        let Some(collected) = collected else {
+        let Some(mut collected) = collected else {
             // Interrupted mid-rollout: the partial rollout is dropped, the state is the last
             // iteration's.
             state.interrupted = true;
@@ -163,32 +255,52 @@ fn run(
         let stage_columns = stage.after_update(&env, &ac, &ppo, &mut rng)?;
         let stage_seconds = stage_started.elapsed().as_secs_f64();
         state.iteration += 1;
-        let row = books.row(&state, &collected, &learned, stage_seconds);
-        books.record(&mut state, &row, &stage_columns, (&env, &ac, &ppo, stage))?;
+        if !ranks.is_solo() {
+            ranks.share_curriculum(&mut env)?;
+            collected.finished = ranks.sum_tally(&collected.finished);
+            collected.step_reward_sum = ranks.sum(&[collected.step_reward_sum])[0];
+        }
+        match &mut books {
+            Some(books) => {
+                let row = books.row(&state, &collected, &learned, stage_seconds);
+                books.record(&mut state, &row, &stage_columns, (&env, &ac, &ppo, stage))?;
+            }
+            None => {
+                let per_iteration = cfg.ppo.num_steps_per_env * ranks.total_envs;
+                state.policy_steps += per_iteration as u64;
+                let finished = &collected.finished;
+                state.last_mean_reward = finished.per_episode(finished.reward);
+                state.last_mean_episode_length = finished.per_episode(finished.length);
+            }
+        }
     }
-    books.progress.finish();
-    books
-        .checkpoints
-        .save(&env, &ac, &ppo, &*stage, state.iteration)?;
+    let checkpoint = out_dir.join(CHECKPOINT_FILE);
+    if let Some(books) = &mut books {
+        books.progress.finish();
+        books
+            .checkpoints
+            .save(&env, &ac, &ppo, &*stage, state.iteration)?;
+    }
     Ok(TrainOutcome {
         iterations: state.iteration,
         policy_steps: state.policy_steps,
         wall_seconds: state.started.elapsed().as_secs_f64(),
         interrupted: state.interrupted,
-        checkpoint: books.checkpoints.path,
+        checkpoint,
         last_mean_reward: state.last_mean_reward,
         last_mean_episode_length: state.last_mean_episode_length,
     })
 }
 
-fn build_env(cfg: &TrainConfig) -> anyhow::Result<VecEnv> {
+fn build_env(cfg: &TrainConfig, shard: std::ops::Range<usize>) -> anyhow::Result<VecEnv> {
     let robot_path = robot_config_path(&cfg.robot);
     let terrain = cfg.terrain_path();
-    let mut env = VecEnv::new(
+    let mut env = VecEnv::new_shard(
         &robot_path,
         terrain.as_deref(),
         cfg.env.clone(),
         cfg.threads,
+        shard,
     )
     .with_context(|| format!("building the environment for {}", robot_path.display()))?;
     if cfg.random_initial_episode_progress {
@@ -204,14 +316,18 @@ fn resume_from_checkpoint(
     cfg: &TrainConfig,
     out_dir: &Path,
     checkpoint: &Path,
+    ranks: &Ranks,
     env: &mut VecEnv,
     ac: &mut ActorCritic,
     ppo: &mut Ppo,
 ) -> anyhow::Result<usize> {
-    let stale = remove_stale_temp_files(out_dir)
-        .with_context(|| format!("clearing temporary files in {}", out_dir.display()))?;
-    for path in stale {
-        eprintln!("removed the stale temporary file {}", path.display());
+    let root = ranks.is_root();
+    if root {
+        let stale = remove_stale_temp_files(out_dir)
+            .with_context(|| format!("clearing temporary files in {}", out_dir.display()))?;
+        for path in stale {
+            eprintln!("removed the stale temporary file {}", path.display());
+        }
     }
     let saved = read_training_metadata(checkpoint)?;
     check_layouts(checkpoint, &saved, &env.actor_layout, &env.critic_layout)?;
@@ -220,6 +336,9 @@ fn resume_from_checkpoint(
     let previous = previous_terrain(out_dir);
     match (&state.curriculum, env.curriculum_state()) {
         (Some(_), Some(_)) if previous.as_ref().is_some_and(|p| *p != cfg.terrain) => {
+            if !root {
+                return Ok(state.iteration);
+            }
             // Another preset's levels name other tiles (docs/learning.md, "Continuing on
             // another terrain").
             eprintln!(
@@ -240,17 +359,19 @@ fn resume_from_checkpoint(
                 env.randomize_episode_progress();
             }
         }
-        (None, Some(_)) => eprintln!(
+        (None, Some(_)) if root => eprintln!(
             "{}: records no curriculum levels; the envs start again from the preset's initial levels",
             checkpoint.display()
         ),
         _ => {}
     }
-    eprintln!(
-        "resuming {} at iteration {}",
-        checkpoint.display(),
-        state.iteration
-    );
+    if root {
+        eprintln!(
+            "resuming {} at iteration {}",
+            checkpoint.display(),
+            state.iteration
+        );
+    }
     Ok(state.iteration)
 }
 

@@ -88,6 +88,28 @@ pub struct DiscSums {
     pub policy_d: f64,
 }
 
+impl crate::nn::shards::FlatSums for DiscSums {
+    const LEN: usize = 5;
+    fn write(&self, out: &mut Vec<f64>) {
+        out.extend([
+            self.expert_loss,
+            self.policy_loss,
+            self.grad_sq,
+            self.expert_d,
+            self.policy_d,
+        ]);
+    }
+    fn read(v: &[f64]) -> Self {
+        DiscSums {
+            expert_loss: v[0],
+            policy_loss: v[1],
+            grad_sq: v[2],
+            expert_d: v[3],
+            policy_d: v[4],
+        }
+    }
+}
+
 impl DiscSums {
     /// Adds another partial sum.
     pub fn add(&mut self, o: &DiscSums) {

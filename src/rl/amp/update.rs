@@ -24,7 +24,7 @@ use super::discriminator::{DiscSums, DiscTape, Discriminator};
 use super::expert::ExpertDataset;
 use super::replay::ReplayBuffer;
 use super::reward::style_reward;
-use crate::nn::shards::{reduce_in_order, shard_range};
+use crate::nn::shards::shard_range;
 use crate::nn::{Adam, Normalizer, Shards};
 
 /// Averages over the minibatches of an update.
@@ -190,12 +190,17 @@ impl Amp {
                 }
             }
         });
-        reduce_in_order(self.shards.shards(), |s| &s.grads, &mut self.grads);
+        self.shards.reduce(|s| &s.grads, &mut self.grads);
         let mut sums = DiscSums::default();
-        for s in self.shards.shards() {
-            sums.add(&s.sums);
+        for s in self.shards.gather_sums(|s| &s.sums) {
+            sums.add(&s);
         }
         sums
+    }
+
+    /// Splits the gradient shards over the ranks of `comm` (docs/cluster.md).
+    pub fn set_comm(&mut self, comm: std::sync::Arc<dyn crate::dist::Comm>) {
+        self.shards.set_comm(comm);
     }
 
     /// `steps` minibatch steps of `batch` policy and `batch` expert transitions each, at

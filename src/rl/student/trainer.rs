@@ -18,7 +18,7 @@ use super::config::StudentConfig;
 use super::dagger::DaggerStorage;
 use super::policy::{StudentPolicy, StudentTape};
 use crate::nn::clip::clip_grad_norm;
-use crate::nn::shards::{reduce_in_order, shard_range};
+use crate::nn::shards::{FlatSums, shard_range};
 use crate::nn::{Adam, Shards};
 
 /// Averages over the minibatches of an update.
@@ -41,6 +41,19 @@ pub struct StudentSums {
     pub imitation: f64,
     /// Sum of squared latent errors.
     pub reconstruction: f64,
+}
+
+impl FlatSums for StudentSums {
+    const LEN: usize = 2;
+    fn write(&self, out: &mut Vec<f64>) {
+        out.extend([self.imitation, self.reconstruction]);
+    }
+    fn read(v: &[f64]) -> Self {
+        StudentSums {
+            imitation: v[0],
+            reconstruction: v[1],
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -233,11 +246,11 @@ impl StudentTrainer {
                 lo = hi;
             }
         });
-        reduce_in_order(self.shards.shards(), |s| &s.grads, &mut self.grads);
+        self.shards.reduce(|s| &s.grads, &mut self.grads);
         let mut sums = StudentSums::default();
-        for s in self.shards.shards() {
-            sums.imitation += s.sums.imitation;
-            sums.reconstruction += s.sums.reconstruction;
+        for s in self.shards.gather_sums(|s| &s.sums) {
+            sums.imitation += s.imitation;
+            sums.reconstruction += s.reconstruction;
         }
         sums
     }

@@ -1,0 +1,222 @@
+//! Data-parallel training (docs/cluster.md): K ranks (threads of this process, through the same
+//! collectives an MPI job uses) give bitwise the parameters of one process with all the envs,
+//! for stage 1 and for stage 2 with AMP, on an even and an uneven split, and a checkpoint of K
+//! ranks continues on another number of ranks. The same under `mpirun` is tests/mpi.rs.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use gaitforge::config::load_toml_with_overrides;
+use gaitforge::dist::{Comm, thread_group};
+use gaitforge::train::{
+    AMP_STATE_FILE, CHECKPOINT_FILE, METRICS_FILE, RunOptions, TrainConfig, train, train_as,
+};
+
+fn quiet(resume: bool) -> RunOptions {
+    RunOptions {
+        resume,
+        progress: false,
+    }
+}
+
+fn run_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitforge-dp-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// 8 envs in forward tiles of 2 (2 ranks: 4 + 4; 3 ranks: 2 + 2 + 4), one thread per rank.
+fn stage1(iterations: usize) -> TrainConfig {
+    let sets = [
+        format!("iterations={iterations}"),
+        "env.num_envs=8".into(),
+        "ppo.num_steps_per_env=8".into(),
+        "ppo.num_mini_batches=2".into(),
+        "ppo.num_learning_epochs=2".into(),
+        "ppo.tile=2".into(),
+        "threads=1".into(),
+        "checkpoint_every=1".into(),
+    ];
+    load_toml_with_overrides(&PathBuf::from("configs/hexapod_stage1.toml"), &sets).unwrap()
+}
+
+/// The shipped stage-2 config shrunk to seconds on a 2 x 2 tile curriculum.
+fn stage2(iterations: usize, terrain: &Path) -> TrainConfig {
+    let sets = [
+        format!("iterations={iterations}"),
+        format!("terrain={:?}", terrain.display().to_string()),
+        "threads=1".into(),
+        "checkpoint_every=1".into(),
+        "env.num_envs=8".into(),
+        "env.randomization.model_pool=2".into(),
+        "ppo.num_steps_per_env=8".into(),
+        "ppo.num_mini_batches=2".into(),
+        "ppo.num_learning_epochs=1".into(),
+        "ppo.tile=2".into(),
+        "amp.tile=2".into(),
+        "policy.critic_hidden=[64, 32]".into(),
+        "amp.hidden=[64, 32]".into(),
+        "amp.batch_size=32".into(),
+        "amp.updates_per_iteration=2".into(),
+        "amp.replay_capacity=100".into(),
+    ];
+    load_toml_with_overrides(&PathBuf::from("configs/hexapod_stage2.toml"), &sets).unwrap()
+}
+
+fn tiny_terrain() -> PathBuf {
+    let path =
+        std::env::temp_dir().join(format!("gaitforge-dp-terrain-{}.toml", std::process::id()));
+    std::fs::write(
+        &path,
+        "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
+         platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n",
+    )
+    .unwrap();
+    path
+}
+
+/// Trains `cfg` into `dir` as `k` ranks, one thread each; returns rank 0's iterations.
+fn train_ranks(k: usize, cfg: &TrainConfig, dir: &Path, resume: bool) -> usize {
+    let stop = AtomicBool::new(false);
+    let outcomes: Vec<usize> = std::thread::scope(|s| {
+        let handles: Vec<_> = thread_group(k)
+            .into_iter()
+            .map(|rank| {
+                let comm: Arc<dyn Comm> = Arc::new(rank);
+                let stop = &stop;
+                s.spawn(move || {
+                    train_as(comm, cfg, dir, &quiet(resume), stop)
+                        .unwrap()
+                        .iterations
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert!(outcomes.iter().all(|&i| i == outcomes[0]));
+    outcomes[0]
+}
+
+/// Every tensor of a safetensors file, by name, as raw bytes.
+fn tensors(path: &Path) -> Vec<(String, Vec<u8>)> {
+    let bytes = std::fs::read(path).unwrap();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let mut out: Vec<(String, Vec<u8>)> = file
+        .tensors()
+        .into_iter()
+        .map(|(name, view)| (name, view.data().to_vec()))
+        .collect();
+    out.sort();
+    out
+}
+
+fn assert_same_tensors(a: &Path, b: &Path) {
+    let (ta, tb) = (tensors(a), tensors(b));
+    assert_eq!(ta.len(), tb.len());
+    for ((na, da), (nb, db)) in ta.iter().zip(&tb) {
+        assert_eq!(na, nb);
+        assert!(
+            da == db,
+            "tensor `{na}` differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+/// A column of metrics.csv as numbers.
+fn column(dir: &Path, name: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn stage1_ranks_match_one_process_bitwise() {
+    let cfg = stage1(3);
+    let one = run_dir("s1-one");
+    train(&cfg, &one, &quiet(false), &AtomicBool::new(false)).unwrap();
+    for k in [2, 3] {
+        let dir = run_dir(&format!("s1-{k}"));
+        assert_eq!(train_ranks(k, &cfg, &dir, false), 3);
+        assert_same_tensors(&one.join(CHECKPOINT_FILE), &dir.join(CHECKPOINT_FILE));
+        // The logged episodes are the whole run's, not rank 0's.
+        assert_eq!(column(&one, "episodes"), column(&dir, "episodes"));
+        assert_eq!(column(&one, "value_loss"), column(&dir, "value_loss"));
+    }
+}
+
+#[test]
+fn stage2_ranks_match_one_process_bitwise_and_resume_on_other_counts() {
+    let terrain = tiny_terrain();
+    let cfg = stage2(3, &terrain);
+    let one = run_dir("s2-one");
+    train(&cfg, &one, &quiet(false), &AtomicBool::new(false)).unwrap();
+    let three = run_dir("s2-3");
+    assert_eq!(train_ranks(3, &cfg, &three, false), 3);
+    for file in [CHECKPOINT_FILE, AMP_STATE_FILE] {
+        assert_same_tensors(&one.join(file), &three.join(file));
+    }
+    assert_eq!(column(&one, "level/mean"), column(&three, "level/mean"));
+    assert_eq!(
+        column(&one, "amp/expert_score"),
+        column(&three, "amp/expert_score")
+    );
+    // A resumed run starts new episodes where the checkpoint left the curriculum, so it is
+    // compared with a resumed single process: two iterations on 2 ranks, then the third on 3
+    // ranks, and 3 ranks then one process.
+    let resumed = run_dir("s2-resumed");
+    let stop = AtomicBool::new(false);
+    train(&stage2(2, &terrain), &resumed, &quiet(false), &stop).unwrap();
+    train(&cfg, &resumed, &quiet(true), &stop).unwrap();
+    let mixed = run_dir("s2-mixed");
+    assert_eq!(train_ranks(2, &stage2(2, &terrain), &mixed, false), 2);
+    assert_eq!(train_ranks(3, &cfg, &mixed, true), 3);
+    let back = run_dir("s2-back");
+    assert_eq!(train_ranks(3, &stage2(2, &terrain), &back, false), 2);
+    train(&cfg, &back, &quiet(true), &stop).unwrap();
+    for dir in [&mixed, &back] {
+        for file in [CHECKPOINT_FILE, AMP_STATE_FILE] {
+            assert_same_tensors(&resumed.join(file), &dir.join(file));
+        }
+    }
+}
+
+#[test]
+fn too_many_ranks_for_the_envs_is_refused_on_every_rank() {
+    let cfg = load_toml_with_overrides(
+        &PathBuf::from("configs/hexapod_stage1.toml"),
+        &["env.num_envs=2".into(), "threads=1".into()],
+    )
+    .unwrap();
+    let dir = run_dir("refused");
+    let errors: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = thread_group(3)
+            .into_iter()
+            .map(|rank| {
+                let comm: Arc<dyn Comm> = Arc::new(rank);
+                let (cfg, dir) = (&cfg, &dir);
+                s.spawn(move || {
+                    let stop = AtomicBool::new(false);
+                    format!(
+                        "{:#}",
+                        train_as(comm, cfg, dir, &quiet(false), &stop).unwrap_err()
+                    )
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for e in errors {
+        assert!(
+            e.contains("env.num_envs = 2") && e.contains("3 ranks"),
+            "{e}"
+        );
+    }
+    assert!(!dir.exists(), "nothing is written for a refused split");
+}
