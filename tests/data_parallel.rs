@@ -220,3 +220,36 @@ fn too_many_ranks_for_the_envs_is_refused_on_every_rank() {
     }
     assert!(!dir.exists(), "nothing is written for a refused split");
 }
+
+/// A multi-rank launch seen in the environment, as `mpirun -np 2` would set it for rank 0.
+fn as_rank_zero_of_two(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_gaitforge"))
+        .args(args)
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .env("OMPI_COMM_WORLD_RANK", "0")
+        .output()
+        .unwrap()
+}
+
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn a_multi_rank_launch_of_a_build_without_mpi_says_how_to_build_one() {
+    let out = as_rank_zero_of_two(&["train", "--set", "iterations=1"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("built without MPI") && err.contains("--features mpi"),
+        "{err}"
+    );
+}
+
+#[test]
+fn only_train_runs_across_ranks() {
+    let out = as_rank_zero_of_two(&["eval", "stairs", "--trials", "1"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("only `gaitforge train` runs across ranks"),
+        "{err}"
+    );
+}

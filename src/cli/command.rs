@@ -45,6 +45,15 @@ pub enum Command {
 
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    if let Some(launch) = crate::dist::detect().filter(|l| l.size > 1)
+        && !matches!(cli.command, Command::Train(_))
+    {
+        anyhow::bail!(
+            "started as rank {} of {}: only `gaitforge train` runs across ranks              (docs/cluster.md); run this verb as one process",
+            launch.rank,
+            launch.size
+        );
+    }
     match cli.command {
         Command::Robots(args) => robots::run(args),
         Command::Bench(cmd) => bench::run(cmd),

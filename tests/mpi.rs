@@ -1,0 +1,238 @@
+//! Data-parallel training under a real MPI launcher (cargo feature `mpi`, docs/cluster.md):
+//! `mpirun -np 2` and `-np 3` (an uneven split) give bitwise the checkpoint of one process, for
+//! stage 1 and for stage 2 with AMP; a rank that dies ends the job with a message from rank 0
+//! and leaves the last checkpoint whole. Skipped, with the reason printed, where `mpirun` is
+//! missing.
+#![cfg(feature = "mpi")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_gaitforge");
+
+fn mpirun_missing() -> Option<String> {
+    match Command::new("mpirun").arg("--version").output() {
+        Ok(out) if out.status.success() => None,
+        Ok(out) => Some(format!("`mpirun --version` failed: {}", out.status)),
+        Err(e) => Some(format!("no `mpirun` on PATH ({e})")),
+    }
+}
+
+macro_rules! require_mpirun {
+    () => {
+        if let Some(reason) = mpirun_missing() {
+            eprintln!("skipped: {reason}; install an MPI (apt-get install openmpi-bin)");
+            return;
+        }
+    };
+}
+
+fn run_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitforge-mpi-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// `mpirun -np K` with what a container and a 2-core machine need: root allowed, more ranks
+/// than cores, no cross-memory-attach (often blocked by the container's ptrace policy).
+fn mpirun(k: usize) -> Command {
+    let mut cmd = Command::new("mpirun");
+    cmd.args([
+        "-np",
+        &k.to_string(),
+        "--oversubscribe",
+        "--bind-to",
+        "none",
+    ])
+    .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    .env("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+    cmd
+}
+
+fn stage1_sets(iterations: usize) -> Vec<String> {
+    [
+        format!("iterations={iterations}"),
+        "env.num_envs=8".into(),
+        "ppo.num_steps_per_env=8".into(),
+        "ppo.num_mini_batches=2".into(),
+        "ppo.num_learning_epochs=2".into(),
+        "ppo.tile=2".into(),
+        "threads=1".into(),
+        "checkpoint_every=1".into(),
+    ]
+    .to_vec()
+}
+
+fn stage2_sets(terrain: &Path) -> Vec<String> {
+    [
+        "iterations=3".to_string(),
+        format!("terrain={:?}", terrain.display().to_string()),
+        "threads=1".into(),
+        "checkpoint_every=1".into(),
+        "env.num_envs=8".into(),
+        "env.randomization.model_pool=2".into(),
+        "ppo.num_steps_per_env=8".into(),
+        "ppo.num_mini_batches=2".into(),
+        "ppo.num_learning_epochs=1".into(),
+        "ppo.tile=2".into(),
+        "amp.tile=2".into(),
+        "policy.critic_hidden=[64, 32]".into(),
+        "amp.hidden=[64, 32]".into(),
+        "amp.batch_size=32".into(),
+        "amp.updates_per_iteration=2".into(),
+        "amp.replay_capacity=100".into(),
+    ]
+    .to_vec()
+}
+
+/// `gaitforge train --config CONFIG --set ... --out DIR --quiet`, under `launcher` or alone.
+fn train(launcher: Option<Command>, config: &str, sets: &[String], dir: &Path) -> Output {
+    let mut cmd = match launcher {
+        Some(mut launcher) => {
+            launcher.arg(BIN);
+            launcher
+        }
+        None => Command::new(BIN),
+    };
+    cmd.args(["train", "--config", config, "--quiet", "--out"])
+        .arg(dir);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let out = cmd.output().expect("starting the run");
+    assert!(
+        out.status.success(),
+        "{:?} failed: {}\n{}",
+        cmd,
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn tensors(path: &Path) -> Vec<(String, Vec<u8>)> {
+    let bytes = std::fs::read(path).unwrap();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let mut out: Vec<(String, Vec<u8>)> = file
+        .tensors()
+        .into_iter()
+        .map(|(name, view)| (name, view.data().to_vec()))
+        .collect();
+    out.sort();
+    out
+}
+
+fn assert_same(a: &Path, b: &Path) {
+    let (ta, tb) = (tensors(a), tensors(b));
+    assert_eq!(ta.len(), tb.len());
+    for ((n, x), (_, y)) in ta.iter().zip(&tb) {
+        assert!(x == y, "`{n}` differs: {} vs {}", a.display(), b.display());
+    }
+}
+
+#[test]
+fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
+    require_mpirun!();
+    let config = "configs/hexapod_stage1.toml";
+    let sets = stage1_sets(3);
+    let one = run_dir("s1-one");
+    train(None, config, &sets, &one);
+    for k in [2, 3] {
+        let dir = run_dir(&format!("s1-{k}"));
+        let out = train(Some(mpirun(k)), config, &sets, &dir);
+        let log = String::from_utf8_lossy(&out.stderr);
+        assert!(log.contains("communication"), "{log}");
+        assert_same(
+            &one.join("checkpoint.safetensors"),
+            &dir.join("checkpoint.safetensors"),
+        );
+    }
+    // Stage 2 with AMP, 3 ranks.
+    let terrain =
+        std::env::temp_dir().join(format!("gaitforge-mpi-terrain-{}.toml", std::process::id()));
+    std::fs::write(
+        &terrain,
+        "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
+         platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n",
+    )
+    .unwrap();
+    let config = "configs/hexapod_stage2.toml";
+    let sets = stage2_sets(&terrain);
+    let one = run_dir("s2-one");
+    train(None, config, &sets, &one);
+    let three = run_dir("s2-3");
+    train(Some(mpirun(3)), config, &sets, &three);
+    for file in ["checkpoint.safetensors", "amp_state.safetensors"] {
+        assert_same(&one.join(file), &three.join(file));
+    }
+}
+
+/// The pid of the rank `rank` of the job whose ranks carry `marker` in their environment.
+fn rank_pid(marker: &str, rank: usize) -> Option<u32> {
+    let want_rank = format!("OMPI_COMM_WORLD_RANK={rank}");
+    for entry in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(env) = std::fs::read(entry.path().join("environ")) else {
+            continue;
+        };
+        let vars: Vec<&[u8]> = env.split(|&b| b == 0).collect();
+        let has = |v: &str| vars.iter().any(|x| *x == v.as_bytes());
+        if has(marker) && has(&want_rank) {
+            return Some(pid);
+        }
+    }
+    None
+}
+
+#[test]
+fn a_rank_that_dies_ends_the_job_with_a_message_and_an_intact_checkpoint() {
+    require_mpirun!();
+    let dir = run_dir("dies");
+    let marker = format!("GAITFORGE_MPI_TEST={}", std::process::id());
+    let mut cmd = mpirun(2);
+    cmd.args(["-x", "GAITFORGE_MPI_TEST"])
+        .env("GAITFORGE_MPI_TEST", std::process::id().to_string())
+        .arg(BIN)
+        .args(["train", "--quiet", "--out"])
+        .arg(&dir);
+    for s in stage1_sets(100_000) {
+        cmd.args(["--set", &s]);
+    }
+    let child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let checkpoint = dir.join("checkpoint.safetensors");
+    let started = Instant::now();
+    while !checkpoint.is_file() {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no checkpoint"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let pid = rank_pid(&marker, 1).expect("rank 1 is running");
+    assert!(
+        Command::new("kill")
+            .args(["-9", &pid.to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success(), "the job ends with an error");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        log.contains("rank 0 of 2: the job is ending") && log.contains("--resume"),
+        "rank 0 says what happened and how to continue:\n{log}"
+    );
+    let meta = gaitforge::train::read_training_metadata(&checkpoint)
+        .expect("the last checkpoint is whole");
+    assert!(meta.iteration >= 1);
+}
