@@ -181,7 +181,7 @@ fn rank_pid(marker: &str, rank: usize) -> Option<u32> {
             continue;
         };
         let vars: Vec<&[u8]> = env.split(|&b| b == 0).collect();
-        let has = |v: &str| vars.iter().any(|x| *x == v.as_bytes());
+        let has = |v: &str| vars.contains(&v.as_bytes());
         if has(marker) && has(&want_rank) {
             return Some(pid);
         }
@@ -189,17 +189,16 @@ fn rank_pid(marker: &str, rank: usize) -> Option<u32> {
     None
 }
 
-#[test]
-fn a_rank_that_dies_ends_the_job_with_a_message_and_an_intact_checkpoint() {
-    require_mpirun!();
-    let dir = run_dir("dies");
-    let marker = format!("GAITFORGE_MPI_TEST={}", std::process::id());
+/// Starts a long `mpirun -np 2` stage-1 run into `dir` whose ranks carry a marker; returns it
+/// once its first checkpoint exists, with the marker.
+fn long_run(dir: &Path, tag: &str) -> (std::process::Child, String) {
+    let value = format!("{}-{tag}", std::process::id());
     let mut cmd = mpirun(2);
     cmd.args(["-x", "GAITFORGE_MPI_TEST"])
-        .env("GAITFORGE_MPI_TEST", std::process::id().to_string())
+        .env("GAITFORGE_MPI_TEST", &value)
         .arg(BIN)
         .args(["train", "--quiet", "--out"])
-        .arg(&dir);
+        .arg(dir);
     for s in stage1_sets(100_000) {
         cmd.args(["--set", &s]);
     }
@@ -217,14 +216,24 @@ fn a_rank_that_dies_ends_the_job_with_a_message_and_an_intact_checkpoint() {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
-    let pid = rank_pid(&marker, 1).expect("rank 1 is running");
-    assert!(
-        Command::new("kill")
-            .args(["-9", &pid.to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
+    (child, format!("GAITFORGE_MPI_TEST={value}"))
+}
+
+fn signal(pid: u32, sig: &str) {
+    let ok = Command::new("kill")
+        .args([sig, &pid.to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill {sig} {pid}");
+}
+
+#[test]
+fn a_rank_that_dies_ends_the_job_with_a_message_and_an_intact_checkpoint() {
+    require_mpirun!();
+    let dir = run_dir("dies");
+    let (child, marker) = long_run(&dir, "dies");
+    signal(rank_pid(&marker, 1).expect("rank 1 is running"), "-9");
     let out = child.wait_with_output().unwrap();
     assert!(!out.status.success(), "the job ends with an error");
     let log = String::from_utf8_lossy(&out.stderr);
@@ -232,7 +241,41 @@ fn a_rank_that_dies_ends_the_job_with_a_message_and_an_intact_checkpoint() {
         log.contains("rank 0 of 2: the job is ending") && log.contains("--resume"),
         "rank 0 says what happened and how to continue:\n{log}"
     );
-    let meta = gaitforge::train::read_training_metadata(&checkpoint)
+    let meta = gaitforge::train::read_training_metadata(&dir.join("checkpoint.safetensors"))
         .expect("the last checkpoint is whole");
     assert!(meta.iteration >= 1);
+}
+
+#[test]
+fn ctrl_c_on_one_rank_stops_every_rank_with_a_checkpoint_and_resume_continues() {
+    require_mpirun!();
+    let dir = run_dir("ctrl-c");
+    let (child, marker) = long_run(&dir, "ctrl-c");
+    signal(rank_pid(&marker, 1).expect("rank 1 is running"), "-INT");
+    let out = child.wait_with_output().unwrap();
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        log.contains("stopped after"),
+        "rank 0 wrote its summary:\n{log}"
+    );
+    let checkpoint = dir.join("checkpoint.safetensors");
+    let stopped = gaitforge::train::read_training_metadata(&checkpoint)
+        .unwrap()
+        .iteration;
+    // Continue on 3 ranks for two more iterations.
+    let mut cmd = mpirun(3);
+    cmd.arg(BIN)
+        .args(["train", "--quiet", "--resume"])
+        .arg(&dir)
+        .args(["--set", &format!("iterations={}", stopped + 2)]);
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let resumed = gaitforge::train::read_training_metadata(&checkpoint)
+        .unwrap()
+        .iteration;
+    assert_eq!(resumed, stopped + 2);
 }
