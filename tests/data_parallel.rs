@@ -1,24 +1,22 @@
 //! Data-parallel training (docs/cluster.md): K ranks (threads of this process, through the same
 //! collectives an MPI job uses) give bitwise the parameters of one process with all the envs,
-//! for stage 1 and for stage 2 with AMP, on an even and an uneven split, and a checkpoint of K
-//! ranks continues on another number of ranks. The same under `mpirun` is tests/mpi.rs.
+//! for stage 1, stage 2 with AMP and the student's distillation, on an even and an uneven
+//! split, and a checkpoint of K ranks continues on another number of ranks. The same under `mpirun` is tests/mpi.rs.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+mod common;
+
 use gaitforge::config::load_toml_with_overrides;
 use gaitforge::dist::{Comm, thread_group};
+use gaitforge::train::distill::{DistillConfig, distill, distill_as};
 use gaitforge::train::{
-    AMP_STATE_FILE, CHECKPOINT_FILE, METRICS_FILE, RunOptions, TrainConfig, train, train_as,
+    AMP_STATE_FILE, CHECKPOINT_FILE, METRICS_FILE, TrainConfig, train, train_as,
 };
 
-fn quiet(resume: bool) -> RunOptions {
-    RunOptions {
-        resume,
-        progress: false,
-    }
-}
+use common::quiet;
 
 fn run_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitforge-dp-{name}-{}", std::process::id()));
@@ -187,6 +185,53 @@ fn stage2_ranks_match_one_process_bitwise_and_resume_on_other_counts() {
     }
 }
 
+/// Distills `cfg` into `dir` as `k` ranks, one thread each.
+fn distill_ranks(k: usize, cfg: &DistillConfig, dir: &Path, resume: bool) {
+    let stop = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = thread_group(k)
+            .into_iter()
+            .map(|rank| {
+                let comm: Arc<dyn Comm> = Arc::new(rank);
+                let stop = &stop;
+                s.spawn(move || distill_as(comm, cfg, dir, &quiet(resume), stop).unwrap())
+            })
+            .collect();
+        for h in handles {
+            h.join().unwrap();
+        }
+    });
+}
+
+#[test]
+fn distillation_ranks_match_one_process_bitwise() {
+    let teacher = common::tiny_teacher("dp");
+    let tiny = |iterations: usize| {
+        let mut cfg = common::tiny_student(&teacher, iterations, 1);
+        cfg.forward_tile = 2;
+        cfg.student.grad_shards = 4;
+        cfg
+    };
+    let one = run_dir("st-one");
+    distill(&tiny(3), &one, &quiet(false), &AtomicBool::new(false)).unwrap();
+    let three = run_dir("st-3");
+    distill_ranks(3, &tiny(3), &three, false);
+    assert_same_tensors(&one.join(CHECKPOINT_FILE), &three.join(CHECKPOINT_FILE));
+    assert_eq!(
+        column(&one, "imitation_loss"),
+        column(&three, "imitation_loss")
+    );
+    // Resumed on 2 ranks, against a resumed single process.
+    let resumed = run_dir("st-resumed");
+    let stop = AtomicBool::new(false);
+    distill(&tiny(2), &resumed, &quiet(false), &stop).unwrap();
+    distill(&tiny(3), &resumed, &quiet(true), &stop).unwrap();
+    let mixed = run_dir("st-mixed");
+    distill_ranks(3, &tiny(2), &mixed, false);
+    distill_ranks(2, &tiny(3), &mixed, true);
+    assert_same_tensors(&resumed.join(CHECKPOINT_FILE), &mixed.join(CHECKPOINT_FILE));
+}
+
 #[test]
 fn too_many_ranks_for_the_envs_is_refused_on_every_rank() {
     let cfg = load_toml_with_overrides(
@@ -244,12 +289,19 @@ fn a_multi_rank_launch_of_a_build_without_mpi_says_how_to_build_one() {
 }
 
 #[test]
-fn only_train_runs_across_ranks() {
-    let out = as_rank_zero_of_two(&["eval", "stairs", "--trials", "1"]);
+fn only_train_and_distill_run_across_ranks() {
+    let out = as_rank_zero_of_two(&[
+        "eval",
+        "stairs",
+        "--policy",
+        "policies/hexapod_stage1",
+        "--trials",
+        "1",
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("only `gaitforge train` runs across ranks"),
+        err.contains("only `gaitforge train` and `distill` run across ranks"),
         "{err}"
     );
 }

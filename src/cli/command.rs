@@ -46,10 +46,11 @@ pub enum Command {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     if let Some(launch) = crate::dist::detect().filter(|l| l.size > 1)
-        && !matches!(cli.command, Command::Train(_))
+        && !matches!(cli.command, Command::Train(_) | Command::Distill(_))
     {
         anyhow::bail!(
-            "started as rank {} of {}: only `gaitforge train` runs across ranks              (docs/cluster.md); run this verb as one process",
+            "started as rank {} of {}: only `gaitforge train` and `distill` run across ranks \
+             (docs/cluster.md); run this verb as one process",
             launch.rank,
             launch.size
         );

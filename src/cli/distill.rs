@@ -6,11 +6,12 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
+use super::job::Job;
 use super::stop::stop_flag;
 use super::train::run_folder;
 use crate::config::load_toml_with_overrides;
 use crate::train::RunOptions;
-use crate::train::distill::{DistillConfig, distill};
+use crate::train::distill::{DistillConfig, distill_as};
 
 /// The config `gaitforge distill` uses without `--config`.
 pub const DEFAULT_DISTILL_CONFIG: &str = "configs/hexapod_student.toml";
@@ -39,6 +40,7 @@ pub struct DistillArgs {
 }
 
 pub fn run(args: DistillArgs) -> anyhow::Result<ExitCode> {
+    let job = Job::connect()?;
     let (config_path, out_dir, resume) = run_folder(
         args.resume.as_deref(),
         args.config.as_deref(),
@@ -49,20 +51,33 @@ pub fn run(args: DistillArgs) -> anyhow::Result<ExitCode> {
     if let Some(teacher) = &args.teacher {
         overrides.push(format!("teacher={:?}", teacher.display().to_string()));
     }
+    let out_dir = job.same_folder(out_dir);
     let cfg: DistillConfig = load_toml_with_overrides(&config_path, &overrides)?;
     let stop = stop_flag();
-    eprintln!(
-        "distilling {} for {} iterations into {}",
-        cfg.teacher,
-        cfg.iterations,
-        out_dir.display()
-    );
+    job.arm_stop_note("distill", &out_dir);
+    if job.is_root() {
+        eprintln!(
+            "distilling {} for {} iterations{} into {}",
+            cfg.teacher,
+            cfg.iterations,
+            job.describe(cfg.threads),
+            out_dir.display()
+        );
+    }
     let opts = RunOptions {
         resume,
-        progress: !args.quiet,
+        progress: !args.quiet && job.is_root(),
     };
-    let outcome = distill(&cfg, &out_dir, &opts, stop)
+    let outcome = distill_as(job.comm.clone(), &cfg, &out_dir, &opts, stop)
         .with_context(|| format!("distilling with {}", config_path.display()))?;
+    job.report_traffic(outcome.iterations);
+    if !job.is_root() {
+        return Ok(if outcome.interrupted {
+            ExitCode::from(130)
+        } else {
+            ExitCode::SUCCESS
+        });
+    }
     eprintln!(
         "{} after {} iterations, {} policy steps in {:.0} s (imitation {:.5}, reconstruction \
          {:.5}); checkpoint {}",

@@ -7,6 +7,7 @@ mod command;
 pub mod distill;
 pub mod eval;
 pub mod export;
+mod job;
 pub mod pipeline;
 pub mod play;
 mod policy_source;

@@ -11,7 +11,7 @@ pub mod storage;
 pub mod student;
 
 pub use actor_critic::{AcTape, ActWorkspace, ActorCritic, PolicyOutput};
-pub use config::{ActorCriticConfig, EncodersConfig, LrSchedule, ObsSlice, PpoConfig};
+pub use config::{ActorCriticConfig, EncodersConfig, LrSchedule, MAX_TILE, ObsSlice, PpoConfig};
 pub use gae::{compute_gae, normalize_advantages};
 pub use ppo::{Ppo, UpdateStats};
 pub use storage::{RolloutStorage, StepRecord, StorageError};

@@ -158,7 +158,8 @@ fn check_split(cfg: &TrainConfig, ranks: &Ranks) -> anyhow::Result<()> {
         return Ok(());
     }
     anyhow::bail!(
-        "{k} ranks need at least {k} of each of: {} (each rank takes a share of them); raise          them with --set or run fewer ranks",
+        "{k} ranks need at least {k} of each of: {} (each rank takes a share of them); raise \
+         them with --set or run fewer ranks",
         short.join(", ")
     )
 }

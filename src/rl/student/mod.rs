@@ -10,5 +10,5 @@ pub mod trainer;
 pub use config::StudentConfig;
 pub use dagger::{DaggerError, DaggerStorage};
 pub use policy::{StudentPolicy, StudentTape};
-pub use runner::StudentRunner;
+pub use runner::{RUNNER_TILE, StudentRunner};
 pub use trainer::{StudentStats, StudentTrainer};

@@ -8,7 +8,8 @@ use rayon::prelude::*;
 
 use super::policy::{StudentPolicy, StudentTape};
 
-const TILE: usize = 256;
+/// Envs per forward tile unless the runner is built with another.
+pub const RUNNER_TILE: usize = 256;
 
 #[derive(Clone, Debug)]
 struct RunnerWorker {
@@ -23,6 +24,8 @@ struct RunnerWorker {
 #[derive(Debug)]
 pub struct StudentRunner {
     envs: usize,
+    /// Envs per forward tile; tiles start at multiples of it.
+    tile: usize,
     state_dim: usize,
     h: Vec<f32>,
     c: Vec<f32>,
@@ -32,9 +35,16 @@ pub struct StudentRunner {
 impl StudentRunner {
     /// Zero states for `envs` envs.
     pub fn new(policy: &StudentPolicy, envs: usize) -> Self {
+        StudentRunner::with_tile(policy, envs, RUNNER_TILE)
+    }
+
+    /// Zero states for `envs` envs, run through the networks `tile` at a time.
+    pub fn with_tile(policy: &StudentPolicy, envs: usize, tile: usize) -> Self {
+        assert!(tile > 0, "student runner: tile must be positive");
         let sd = policy.state_dim();
         Self {
             envs,
+            tile,
             state_dim: sd,
             h: vec![0.0; envs * sd],
             c: vec![0.0; envs * sd],
@@ -80,10 +90,11 @@ impl StudentRunner {
         if let Some(l) = latents.as_deref() {
             assert_eq!(l.len(), e_n * ld, "student runner: latents");
         }
+        let tile = self.tile;
         while self.workers.len() < rayon::current_num_threads() {
-            let sl = policy.memory.state_len(TILE);
+            let sl = policy.memory.state_len(tile);
             self.workers.push(Mutex::new(RunnerWorker {
-                tape: policy.tape(TILE, 1),
+                tape: policy.tape(tile, 1),
                 h0: vec![0.0; sl],
                 c0: vec![0.0; sl],
                 h1: vec![0.0; sl],
@@ -93,13 +104,13 @@ impl StudentRunner {
         let (layers, hd) = (policy.memory.num_layers(), policy.memory.hidden());
         let workers = &self.workers;
         let mut lat_chunks: Vec<Option<&mut [f32]>> = match latents {
-            Some(l) => l.chunks_mut(TILE * ld).map(Some).collect(),
-            None => (0..e_n.div_ceil(TILE)).map(|_| None).collect(),
+            Some(l) => l.chunks_mut(tile * ld).map(Some).collect(),
+            None => (0..e_n.div_ceil(tile)).map(|_| None).collect(),
         };
         actions
-            .par_chunks_mut(TILE * ad)
-            .zip(self.h.par_chunks_mut(TILE * sd))
-            .zip(self.c.par_chunks_mut(TILE * sd))
+            .par_chunks_mut(tile * ad)
+            .zip(self.h.par_chunks_mut(tile * sd))
+            .zip(self.c.par_chunks_mut(tile * sd))
             .zip(lat_chunks.par_iter_mut())
             .enumerate()
             .for_each(|(t, (((act, h), c), lat))| {
@@ -115,7 +126,7 @@ impl StudentRunner {
                         wk.c0[dst..dst + hd].copy_from_slice(&c[src..src + hd]);
                     }
                 }
-                let o = &obs[t * TILE * od..(t * TILE + b) * od];
+                let o = &obs[t * tile * od..(t * tile + b) * od];
                 policy.forward(
                     policy.params.values(),
                     o,

@@ -255,6 +255,11 @@ impl StudentTrainer {
         sums
     }
 
+    /// Splits the gradient shards over the ranks of `comm` (docs/cluster.md).
+    pub fn set_comm(&mut self, comm: std::sync::Arc<dyn crate::dist::Comm>) {
+        self.shards.set_comm(comm);
+    }
+
     /// One update: epochs x minibatches of env sequences.
     pub fn update(&mut self, data: &DaggerStorage, rng: &mut ChaCha8Rng) -> StudentStats {
         let e = data.envs();

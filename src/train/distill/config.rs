@@ -82,6 +82,10 @@ pub struct DistillConfig {
     /// The curriculum's starting levels: `teacher` or `initial`.
     pub start_levels: StartLevels,
     pub teacher_share: TeacherShare,
+    /// Envs the teacher and the student run through their networks at once during collection;
+    /// a run across MPI ranks hands out envs in whole tiles of this size (docs/cluster.md).
+    /// 1 to 65536.
+    pub forward_tile: usize,
     /// The student's networks and update. `memory_input`, `proprio`, `latent_dim`,
     /// `low_level_hidden`, `low_level_output_activation` and `activation` are the teacher's and
     /// are taken from it.
@@ -102,6 +106,7 @@ impl Default for DistillConfig {
             random_initial_episode_progress: true,
             start_levels: StartLevels::Teacher,
             teacher_share: TeacherShare::default(),
+            forward_tile: crate::rl::student::RUNNER_TILE,
             student: StudentConfig::default(),
         }
     }
@@ -127,6 +132,7 @@ impl Validate for DistillConfig {
             .map_err(|e| e.hint("0 uses all cores"))?;
         check::at_least_one("num_steps_per_env", self.num_steps_per_env)?;
         check::at_least_one("checkpoint_every", self.checkpoint_every)?;
+        check::count("forward_tile", self.forward_tile, 1..=crate::rl::MAX_TILE)?;
         if !(0.0..=1.0).contains(&self.teacher_share.start) {
             return Err(InvalidValue::new(
                 "teacher_share.start",

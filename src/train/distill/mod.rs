@@ -12,7 +12,7 @@ pub use checkpoint::{
     load_student_policy, read_student_metadata, save_student_checkpoint, save_student_weights,
 };
 pub use config::{DistillConfig, StartLevels, TeacherShare};
-pub use run::{DistillOutcome, distill};
+pub use run::{DistillOutcome, distill, distill_as};
 
 use crate::rl::student::StudentConfig;
 use crate::rl::{ActorCriticConfig, ObsSlice};

@@ -5,6 +5,7 @@
 //! segment.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -16,6 +17,7 @@ use serde::Serialize;
 use super::checkpoint::{StudentCheckpoint, load_student_checkpoint, save_student_checkpoint};
 use super::{DistillConfig, StartLevels, student_config_for};
 use crate::config::Validate;
+use crate::dist::{Comm, Solo};
 use crate::env::{ObsBlock, VecEnv};
 use crate::eval::checkpoint_file;
 use crate::rl::student::{
@@ -26,6 +28,7 @@ use crate::robot::robot_config_path;
 use crate::train::level_columns::LevelColumns;
 use crate::train::metrics::MetricsCsv;
 use crate::train::progress::Progress;
+use crate::train::ranks::Ranks;
 use crate::train::rollout::EpisodeTally;
 use crate::train::trainer::write_config;
 use crate::train::{
@@ -84,27 +87,71 @@ pub fn distill(
     opts: &RunOptions,
     stop: &AtomicBool,
 ) -> anyhow::Result<DistillOutcome> {
+    distill_as(Arc::new(Solo), cfg, out_dir, opts, stop)
+}
+
+/// [`distill`] as one rank of the data-parallel run `comm` (docs/cluster.md): this rank steps
+/// its share of the envs in whole `forward_tile` tiles, the student's update runs on every
+/// rank's segment with the gradient shards split, rank 0 writes the run folder; the student is
+/// bitwise that of one process.
+pub fn distill_as(
+    comm: Arc<dyn Comm>,
+    cfg: &DistillConfig,
+    out_dir: &Path,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<DistillOutcome> {
     cfg.validate().context("the distillation config")?;
-    std::fs::create_dir_all(out_dir)
-        .with_context(|| format!("cannot create the run folder {}", out_dir.display()))?;
+    if comm.rank() == 0 {
+        std::fs::create_dir_all(out_dir)
+            .with_context(|| format!("cannot create the run folder {}", out_dir.display()))?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(cfg.threads)
         .build()
         .context("starting the worker threads")?;
-    pool.install(|| run(cfg, out_dir, opts, stop))
+    pool.install(|| run(cfg, out_dir, opts, stop, comm))
 }
 
-/// The teacher's env at this run's size and seed, on this run's terrain (or the teacher's).
-fn build_env(cfg: &DistillConfig, meta: &TrainingCheckpoint) -> anyhow::Result<VecEnv> {
-    let mut env_cfg = meta.config.env.clone();
+/// The envs of the run: `num_envs`, or the teacher's count.
+fn total_envs(cfg: &DistillConfig, meta: &TrainingCheckpoint) -> usize {
     if cfg.num_envs > 0 {
-        env_cfg.num_envs = cfg.num_envs;
+        cfg.num_envs
+    } else {
+        meta.config.env.num_envs
     }
+}
+
+/// Refuses a split the run cannot make: every rank needs a tile of envs and gradient shards.
+fn check_split(cfg: &DistillConfig, ranks: &Ranks) -> anyhow::Result<()> {
+    let k = ranks.comm.size();
+    let tiles = ranks.total_envs.div_ceil(ranks.unit);
+    if k == 1 || (tiles >= k && cfg.student.grad_shards >= k) {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "{k} ranks need at least {k} tiles of forward_tile = {} envs (num_envs: {}) and \
+         student.grad_shards >= {k} (it is {}); raise them with --set or run fewer ranks",
+        ranks.unit,
+        ranks.total_envs,
+        cfg.student.grad_shards
+    )
+}
+
+/// This rank's envs of the teacher's env at this run's size and seed, on this run's terrain
+/// (or the teacher's).
+fn build_env(
+    cfg: &DistillConfig,
+    meta: &TrainingCheckpoint,
+    shard: std::ops::Range<usize>,
+) -> anyhow::Result<VecEnv> {
+    let mut env_cfg = meta.config.env.clone();
+    env_cfg.num_envs = total_envs(cfg, meta);
     env_cfg.seed = cfg.seed;
     env_cfg.terrain_collider = meta.terrain_collider.into();
     let terrain = cfg.terrain_path().or_else(|| meta.config.terrain_path());
     let robot = robot_config_path(&meta.config.robot);
-    let mut env = VecEnv::new(&robot, terrain.as_deref(), env_cfg, cfg.threads)
+    let mut env = VecEnv::new_shard(&robot, terrain.as_deref(), env_cfg, cfg.threads, shard)
         .with_context(|| format!("building the environment for {}", robot.display()))?;
     if cfg.random_initial_episode_progress {
         env.randomize_episode_progress();
@@ -141,11 +188,15 @@ fn run(
     out_dir: &Path,
     opts: &RunOptions,
     stop: &AtomicBool,
+    comm: Arc<dyn Comm>,
 ) -> anyhow::Result<DistillOutcome> {
     let teacher_file = checkpoint_file(&cfg.teacher_path());
     let meta = read_training_metadata(&teacher_file)
         .with_context(|| format!("reading the teacher (teacher = {:?})", cfg.teacher))?;
-    let mut env = build_env(cfg, &meta)?;
+    let ranks = Ranks::new(comm, total_envs(cfg, &meta), cfg.forward_tile);
+    check_split(cfg, &ranks)?;
+    let root = ranks.is_root();
+    let mut env = build_env(cfg, &meta, ranks.shard())?;
     let teacher = load_teacher(cfg, &env, meta, teacher_file)?;
     let proprio = env
         .actor_layout
@@ -160,6 +211,9 @@ fn run(
     student.init_low_level_from(&teacher.ac);
     let steps = cfg.num_steps_per_env;
     let mut trainer = StudentTrainer::new(student, steps);
+    if !ranks.is_solo() {
+        trainer.set_comm(Arc::clone(&ranks.comm));
+    }
     let checkpoint_path = out_dir.join(CHECKPOINT_FILE);
     let template = StudentCheckpoint {
         iteration: 0,
@@ -172,28 +226,34 @@ fn run(
         curriculum: None,
     };
     let start = if opts.resume {
-        resume(&checkpoint_path, &mut trainer, &mut env, cfg)?
+        resume(&checkpoint_path, &mut trainer, &mut env, cfg, root)?
     } else {
         start_at_teacher_levels(cfg, &teacher.meta, &mut env)?;
         0
     };
-    write_config(&resolved, out_dir)?;
-
     let columns = to_record(&DistillRow {
         levels: LevelColumns::of(&env),
         ..DistillRow::default()
     })
     .context("metrics columns")?
     .names;
-    let metrics_path = out_dir.join(METRICS_FILE);
-    let mut metrics = if opts.resume {
-        MetricsCsv::resume_after(&metrics_path, columns, env.terrain_collider(), start)?.0
+    let mut metrics = if root {
+        write_config(&resolved, out_dir)?;
+        let metrics_path = out_dir.join(METRICS_FILE);
+        Some(if opts.resume {
+            MetricsCsv::resume_after(&metrics_path, columns, env.terrain_collider(), start)?.0
+        } else {
+            MetricsCsv::create(&metrics_path, columns, env.terrain_collider())?
+        })
     } else {
-        MetricsCsv::create(&metrics_path, columns, env.terrain_collider())?
+        None
     };
-    let progress = Progress::new(opts.progress, cfg.iterations, start);
+    let progress = Progress::new(opts.progress && root, cfg.iterations, start);
 
+    // This rank's envs; `total` of the whole run.
     let n = env.num_envs();
+    let total = ranks.total_envs;
+    let own = ranks.shard();
     let latent_dim = teacher.ac.latent_dim();
     let mut data = DaggerStorage::new(
         steps,
@@ -203,8 +263,19 @@ fn run(
         latent_dim,
         trainer.policy.state_dim(),
     );
-    let mut runner = StudentRunner::new(&trainer.policy, n);
-    let mut ws = ActWorkspace::default();
+    // The whole run's segment, gathered from every rank (a multi-rank run only).
+    let mut whole = (!ranks.is_solo()).then(|| {
+        DaggerStorage::new(
+            steps,
+            total,
+            obs_dim,
+            act_dim,
+            latent_dim,
+            trainer.policy.state_dim(),
+        )
+    });
+    let mut runner = StudentRunner::with_tile(&trainer.policy, n, cfg.forward_tile);
+    let mut ws = ActWorkspace::with_tile(cfg.forward_tile);
     let (mut mu, mut values, mut latents) = (
         vec![0.0; n * act_dim],
         vec![0.0; n],
@@ -221,13 +292,15 @@ fn run(
     let mut last = StudentStats::default();
     let mut interrupted = false;
     while iteration < cfg.iterations {
-        if stop.load(Ordering::Relaxed) {
+        if ranks.any_stop(stop.load(Ordering::Relaxed)) {
             interrupted = true;
             break;
         }
         let mut rng = iteration_rng(cfg.seed, iteration);
         let share = cfg.teacher_share.at(iteration);
-        let by_teacher: Vec<bool> = (0..n).map(|_| rng.random::<f64>() < share).collect();
+        // Drawn for every env of the run, so the stream continues as in one process.
+        let drawn: Vec<bool> = (0..total).map(|_| rng.random::<f64>() < share).collect();
+        let by_teacher = &drawn[own.clone()];
         let collect_started = Instant::now();
         data.clear();
         let (h, c) = runner.state();
@@ -256,7 +329,7 @@ fn run(
             for episode in &env.finished {
                 tally.add(episode);
             }
-            if stop.load(Ordering::Relaxed) {
+            if ranks.any_stop(stop.load(Ordering::Relaxed)) {
                 break;
             }
         }
@@ -266,18 +339,29 @@ fn run(
         }
         let collect_s = collect_started.elapsed().as_secs_f64();
         let learn_started = Instant::now();
-        last = trainer.update(&data, &mut rng);
+        last = match &mut whole {
+            None => trainer.update(&data, &mut rng),
+            Some(whole) => {
+                gather_segment(&ranks, &data, whole);
+                trainer.update(whole, &mut rng)
+            }
+        };
         let learn_s = learn_started.elapsed().as_secs_f64();
         iteration += 1;
-        policy_steps += (n * steps) as u64;
+        policy_steps += (total * steps) as u64;
+        ranks.share_curriculum(&mut env)?;
+        let tally = ranks.sum_tally(&tally);
+        let Some(metrics) = &mut metrics else {
+            continue;
+        };
         let levels = LevelColumns::of(&env);
         let row = DistillRow {
             iteration,
-            policy_steps: (iteration * n * steps) as u64,
+            policy_steps: (iteration * total * steps) as u64,
             wall_s: started.elapsed().as_secs_f64(),
             collect_s,
             learn_s,
-            steps_per_s: (n * steps) as f64 / (collect_s + learn_s),
+            steps_per_s: (total * steps) as f64 / (collect_s + learn_s),
             teacher_share: share,
             imitation_loss: last.imitation_loss,
             reconstruction_loss: last.reconstruction_loss,
@@ -306,7 +390,9 @@ fn run(
         }
     }
     progress.finish();
-    save(&checkpoint_path, &trainer, &template, &env, iteration)?;
+    if root {
+        save(&checkpoint_path, &trainer, &template, &env, iteration)?;
+    }
     Ok(DistillOutcome {
         iterations: iteration,
         policy_steps,
@@ -315,6 +401,32 @@ fn run(
         checkpoint: checkpoint_path,
         last,
     })
+}
+
+/// The whole run's segment in `whole` from every rank's `local` one, laid out as one process
+/// would store it.
+fn gather_segment(ranks: &Ranks, local: &DaggerStorage, whole: &mut DaggerStorage) {
+    let steps = local.steps();
+    let fields: [(&[f32], &mut [f32], usize); 4] = [
+        (&local.obs, &mut whole.obs, local.obs_dim()),
+        (
+            &local.teacher_actions,
+            &mut whole.teacher_actions,
+            local.act_dim(),
+        ),
+        (
+            &local.teacher_latents,
+            &mut whole.teacher_latents,
+            local.latent_dim(),
+        ),
+        (&local.dones, &mut whole.dones, 1),
+    ];
+    for (src, dst, dim) in fields {
+        ranks.gather_steps_into(src, dst, steps, dim);
+    }
+    whole.h0 = ranks.gather_rows(&local.h0);
+    whole.c0 = ranks.gather_rows(&local.c0);
+    whole.mark_full();
 }
 
 /// The random stream of iteration `iteration`: a resumed run draws as an uninterrupted one.
@@ -355,7 +467,7 @@ fn start_at_teacher_levels(
     {
         return Ok(());
     }
-    env.restore_curriculum(&levels.resized(env.num_envs()))
+    env.restore_curriculum(&levels.resized(env.total_envs()))
         .map_err(|reason| {
             anyhow::anyhow!("start_levels = \"teacher\": the teacher's levels: {reason}")
         })?;
@@ -372,6 +484,7 @@ fn resume(
     trainer: &mut StudentTrainer,
     env: &mut VecEnv,
     cfg: &DistillConfig,
+    root: bool,
 ) -> anyhow::Result<usize> {
     let state = load_student_checkpoint(path, trainer)?;
     if let Some(levels) = &state.curriculum
@@ -387,10 +500,12 @@ fn resume(
             env.randomize_episode_progress();
         }
     }
-    eprintln!(
-        "resuming {} at iteration {}",
-        path.display(),
-        state.iteration
-    );
+    if root {
+        eprintln!(
+            "resuming {} at iteration {}",
+            path.display(),
+            state.iteration
+        );
+    }
     Ok(state.iteration)
 }
