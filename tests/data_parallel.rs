@@ -16,7 +16,7 @@ use gaitforge::train::{
     AMP_STATE_FILE, CHECKPOINT_FILE, METRICS_FILE, TrainConfig, train, train_as,
 };
 
-use common::quiet;
+use common::{assert_same_tensors, quiet};
 
 fn run_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitforge-dp-{name}-{}", std::process::id()));
@@ -94,33 +94,6 @@ fn train_ranks(k: usize, cfg: &TrainConfig, dir: &Path, resume: bool) -> usize {
     });
     assert!(outcomes.iter().all(|&i| i == outcomes[0]));
     outcomes[0]
-}
-
-/// Every tensor of a safetensors file, by name, as raw bytes.
-fn tensors(path: &Path) -> Vec<(String, Vec<u8>)> {
-    let bytes = std::fs::read(path).unwrap();
-    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
-    let mut out: Vec<(String, Vec<u8>)> = file
-        .tensors()
-        .into_iter()
-        .map(|(name, view)| (name, view.data().to_vec()))
-        .collect();
-    out.sort();
-    out
-}
-
-fn assert_same_tensors(a: &Path, b: &Path) {
-    let (ta, tb) = (tensors(a), tensors(b));
-    assert_eq!(ta.len(), tb.len());
-    for ((na, da), (nb, db)) in ta.iter().zip(&tb) {
-        assert_eq!(na, nb);
-        assert!(
-            da == db,
-            "tensor `{na}` differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
 }
 
 /// A column of metrics.csv as numbers.

@@ -159,6 +159,7 @@ fn a_student_starts_where_its_teacher_left_the_curriculum() {
     );
 
     let mut student = tiny(&teacher, 1, 2);
+    student.start_levels = gaitforge::train::distill::StartLevels::Teacher;
     student.num_envs = 4;
     // No episode ends within the iteration, so no env changes level during it.
     student.random_initial_episode_progress = false;

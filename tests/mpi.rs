@@ -9,6 +9,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
+use common::assert_same_tensors;
+
 const BIN: &str = env!("CARGO_BIN_EXE_gaitforge");
 
 fn mpirun_missing() -> Option<String> {
@@ -113,26 +117,6 @@ fn train(launcher: Option<Command>, config: &str, sets: &[String], dir: &Path) -
     out
 }
 
-fn tensors(path: &Path) -> Vec<(String, Vec<u8>)> {
-    let bytes = std::fs::read(path).unwrap();
-    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
-    let mut out: Vec<(String, Vec<u8>)> = file
-        .tensors()
-        .into_iter()
-        .map(|(name, view)| (name, view.data().to_vec()))
-        .collect();
-    out.sort();
-    out
-}
-
-fn assert_same(a: &Path, b: &Path) {
-    let (ta, tb) = (tensors(a), tensors(b));
-    assert_eq!(ta.len(), tb.len());
-    for ((n, x), (_, y)) in ta.iter().zip(&tb) {
-        assert!(x == y, "`{n}` differs: {} vs {}", a.display(), b.display());
-    }
-}
-
 #[test]
 fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
     require_mpirun!();
@@ -145,7 +129,7 @@ fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
         let out = train(Some(mpirun(k)), config, &sets, &dir);
         let log = String::from_utf8_lossy(&out.stderr);
         assert!(log.contains("communication"), "{log}");
-        assert_same(
+        assert_same_tensors(
             &one.join("checkpoint.safetensors"),
             &dir.join("checkpoint.safetensors"),
         );
@@ -166,7 +150,7 @@ fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
     let three = run_dir("s2-3");
     train(Some(mpirun(3)), config, &sets, &three);
     for file in ["checkpoint.safetensors", "amp_state.safetensors"] {
-        assert_same(&one.join(file), &three.join(file));
+        assert_same_tensors(&one.join(file), &three.join(file));
     }
 }
 

@@ -17,6 +17,10 @@ use gaitforge::train::{
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+
+use common::tensors;
+
 const STAGE2: &str = "configs/hexapod_stage2.toml";
 const EXPERIENCE: &str = "policies/hexapod_stage1/experience.mcap";
 const STAGE1_POLICY: &str = "policies/hexapod_stage1";
@@ -70,19 +74,6 @@ fn quiet(resume: bool) -> RunOptions {
         resume,
         progress: false,
     }
-}
-
-/// Every tensor of a safetensors file, by name.
-fn tensors(path: &Path) -> Vec<(String, Vec<u8>)> {
-    let bytes = std::fs::read(path).unwrap();
-    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
-    let mut out: Vec<(String, Vec<u8>)> = file
-        .tensors()
-        .into_iter()
-        .map(|(name, view)| (name, view.data().to_vec()))
-        .collect();
-    out.sort();
-    out
 }
 
 /// metrics.csv as (header, rows), without the columns that measure time.

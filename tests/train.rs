@@ -11,6 +11,8 @@ use gaitforge::train::{
     train,
 };
 
+mod common;
+
 /// `--set` overrides of a tiny run: few envs, few steps, a checkpoint every iteration.
 fn tiny_sets(iterations: usize) -> Vec<String> {
     [
@@ -103,19 +105,6 @@ fn a_config_with_an_unknown_key_names_it() {
     assert!(err.contains("tracking_lin_velocity"), "{err}");
 }
 
-/// The checkpoint's tensors (policy and optimizer moments), by name.
-fn tensors(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let bytes = std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap();
-    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
-    let mut tensors: Vec<(String, Vec<u8>)> = file
-        .tensors()
-        .into_iter()
-        .map(|(name, view)| (name, view.data().to_vec()))
-        .collect();
-    tensors.sort();
-    tensors
-}
-
 /// metrics.csv without the timing columns (steps_per_s, collect_s, learn_s).
 fn untimed_metrics(dir: &Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(dir.join(METRICS_FILE))
@@ -140,7 +129,10 @@ fn same_seed_same_run_for_one_and_two_threads() {
         let mut cfg = tiny(2);
         cfg.threads = threads;
         train(&cfg, &dir, &RunOptions::default(), &AtomicBool::new(false)).unwrap();
-        let (tensors, metrics) = (tensors(&dir), untimed_metrics(&dir));
+        let (tensors, metrics) = (
+            common::tensors(&dir.join(CHECKPOINT_FILE)),
+            untimed_metrics(&dir),
+        );
         std::fs::remove_dir_all(&dir).unwrap();
         (tensors, metrics)
     };
@@ -326,7 +318,11 @@ fn resume_after_rows_past_the_checkpoint_equals_a_clean_resume() {
     let iterations: Vec<&str> = m_killed.iter().skip(1).map(|r| r[0].as_str()).collect();
     assert_eq!(iterations, ["1", "2", "3", "4", "5"]);
     assert_eq!(m_clean, m_killed);
-    assert!(tensors(&clean) == tensors(&killed), "tensors differ");
+    assert!(
+        common::tensors(&clean.join(CHECKPOINT_FILE))
+            == common::tensors(&killed.join(CHECKPOINT_FILE)),
+        "tensors differ"
+    );
     for dir in [clean, killed] {
         std::fs::remove_dir_all(dir).unwrap();
     }

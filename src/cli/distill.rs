@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use super::job::Job;
+use super::job::{Job, exit_code};
 use super::stop::stop_flag;
 use super::train::run_folder;
 use crate::config::load_toml_with_overrides;
@@ -72,11 +72,7 @@ pub fn run(args: DistillArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("distilling with {}", config_path.display()))?;
     job.report_traffic(outcome.iterations);
     if !job.is_root() {
-        return Ok(if outcome.interrupted {
-            ExitCode::from(130)
-        } else {
-            ExitCode::SUCCESS
-        });
+        return Ok(exit_code(outcome.interrupted));
     }
     eprintln!(
         "{} after {} iterations, {} policy steps in {:.0} s (imitation {:.5}, reconstruction \
@@ -93,9 +89,5 @@ pub fn run(args: DistillArgs) -> anyhow::Result<ExitCode> {
         outcome.last.reconstruction_loss,
         outcome.checkpoint.display()
     );
-    Ok(if outcome.interrupted {
-        ExitCode::from(130)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(exit_code(outcome.interrupted))
 }

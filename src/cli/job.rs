@@ -82,3 +82,12 @@ impl Job {
         );
     }
 }
+
+/// 130 (as after SIGINT) for a run that a stop signal ended, success otherwise.
+pub(super) fn exit_code(interrupted: bool) -> std::process::ExitCode {
+    if interrupted {
+        std::process::ExitCode::from(130)
+    } else {
+        std::process::ExitCode::SUCCESS
+    }
+}

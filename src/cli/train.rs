@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use super::job::Job;
+use super::job::{Job, exit_code};
 use super::stop::stop_flag;
 use crate::config::load_toml_with_overrides;
 use crate::shipped_files::shipped_path;
@@ -79,11 +79,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             outcome.checkpoint.display()
         );
     }
-    Ok(if outcome.interrupted {
-        ExitCode::from(130)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(exit_code(outcome.interrupted))
 }
 
 /// The config to read, the run folder and whether to resume: `resume`'s folder and its

@@ -93,3 +93,31 @@ pub fn tiny_student(teacher: &Path, iterations: usize, threads: usize) -> Distil
     ];
     load_toml_with_overrides(Path::new(STUDENT), &sets).unwrap()
 }
+
+/// Every tensor of a safetensors file, by name, as raw bytes.
+pub fn tensors(path: &Path) -> Vec<(String, Vec<u8>)> {
+    let bytes = std::fs::read(path).unwrap();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let mut out: Vec<(String, Vec<u8>)> = file
+        .tensors()
+        .into_iter()
+        .map(|(name, view)| (name, view.data().to_vec()))
+        .collect();
+    out.sort();
+    out
+}
+
+/// Panics unless the two safetensors files hold the same tensors, bit for bit.
+pub fn assert_same_tensors(a: &Path, b: &Path) {
+    let (ta, tb) = (tensors(a), tensors(b));
+    assert_eq!(ta.len(), tb.len(), "{} and {}", a.display(), b.display());
+    for ((na, da), (nb, db)) in ta.iter().zip(&tb) {
+        assert_eq!(na, nb);
+        assert!(
+            da == db,
+            "tensor `{na}` differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}

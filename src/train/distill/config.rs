@@ -104,7 +104,7 @@ impl Default for DistillConfig {
             num_steps_per_env: 24,
             checkpoint_every: 50,
             random_initial_episode_progress: true,
-            start_levels: StartLevels::Teacher,
+            start_levels: StartLevels::Initial,
             teacher_share: TeacherShare::default(),
             forward_tile: crate::rl::student::RUNNER_TILE,
             student: StudentConfig::default(),
