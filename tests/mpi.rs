@@ -1,8 +1,8 @@
 //! Data-parallel training under a real MPI launcher (cargo feature `mpi`, docs/cluster.md):
 //! `mpirun -np 2` and `-np 3` (an uneven split) give bitwise the checkpoint of one process, for
-//! stage 1 and for stage 2 with AMP; a rank that dies ends the job with a message from rank 0
-//! and leaves the last checkpoint whole. Skipped, with the reason printed, where `mpirun` is
-//! missing.
+//! stage 1, stage 2 with AMP and the student's distillation; a rank that dies ends the job with
+//! a message from rank 0 and leaves the last checkpoint whole; Ctrl-C on one rank stops them
+//! all. Skipped, with the reason printed, where `mpirun` is missing.
 #![cfg(feature = "mpi")]
 
 use std::path::{Path, PathBuf};
@@ -152,6 +152,41 @@ fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
     for file in ["checkpoint.safetensors", "amp_state.safetensors"] {
         assert_same_tensors(&one.join(file), &three.join(file));
     }
+}
+
+#[test]
+fn a_student_distilled_on_two_ranks_is_the_one_of_one_process() {
+    require_mpirun!();
+    let teacher = common::tiny_teacher("mpi");
+    let mut sets = common::tiny_student_sets(&teacher, 3, 1);
+    sets.extend(["forward_tile=2".into(), "student.grad_shards=4".into()]);
+    let distill = |launcher: Option<Command>, dir: &Path| {
+        let mut cmd = match launcher {
+            Some(mut launcher) => {
+                launcher.arg(BIN);
+                launcher
+            }
+            None => Command::new(BIN),
+        };
+        cmd.args(["distill", "--quiet", "--out"]).arg(dir);
+        for s in &sets {
+            cmd.args(["--set", s]);
+        }
+        let out = cmd.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let one = run_dir("student-one");
+    distill(None, &one);
+    let two = run_dir("student-2");
+    distill(Some(mpirun(2)), &two);
+    assert_same_tensors(
+        &one.join("checkpoint.safetensors"),
+        &two.join("checkpoint.safetensors"),
+    );
 }
 
 /// The pid of the rank `rank` of the job whose ranks carry `marker` in their environment.

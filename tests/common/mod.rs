@@ -75,7 +75,13 @@ pub fn tiny_teacher_on(name: &str, terrain: &Path) -> PathBuf {
 
 /// The shipped student config shrunk to seconds on `teacher`.
 pub fn tiny_student(teacher: &Path, iterations: usize, threads: usize) -> DistillConfig {
-    let sets: Vec<String> = vec![
+    let sets = tiny_student_sets(teacher, iterations, threads);
+    load_toml_with_overrides(Path::new(STUDENT), &sets).unwrap()
+}
+
+/// The `--set` overrides of [`tiny_student`].
+pub fn tiny_student_sets(teacher: &Path, iterations: usize, threads: usize) -> Vec<String> {
+    vec![
         format!("teacher={:?}", teacher.display().to_string()),
         format!("iterations={iterations}"),
         format!("threads={threads}"),
@@ -90,8 +96,7 @@ pub fn tiny_student(teacher: &Path, iterations: usize, threads: usize) -> Distil
         "student.num_learning_epochs=2".into(),
         "student.grad_shards=2".into(),
         "student.tile_sequences=2".into(),
-    ];
-    load_toml_with_overrides(Path::new(STUDENT), &sets).unwrap()
+    ]
 }
 
 /// Every tensor of a safetensors file, by name, as raw bytes.
