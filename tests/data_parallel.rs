@@ -24,54 +24,14 @@ fn run_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// 8 envs in forward tiles of 2 (2 ranks: 4 + 4; 3 ranks: 2 + 2 + 4), one thread per rank.
 fn stage1(iterations: usize) -> TrainConfig {
-    let sets = [
-        format!("iterations={iterations}"),
-        "env.num_envs=8".into(),
-        "ppo.num_steps_per_env=8".into(),
-        "ppo.num_mini_batches=2".into(),
-        "ppo.num_learning_epochs=2".into(),
-        "ppo.tile=2".into(),
-        "threads=1".into(),
-        "checkpoint_every=1".into(),
-    ];
+    let sets = common::rank_stage1_sets(iterations);
     load_toml_with_overrides(&PathBuf::from("configs/hexapod_stage1.toml"), &sets).unwrap()
 }
 
-/// The shipped stage-2 config shrunk to seconds on a 2 x 2 tile curriculum.
 fn stage2(iterations: usize, terrain: &Path) -> TrainConfig {
-    let sets = [
-        format!("iterations={iterations}"),
-        format!("terrain={:?}", terrain.display().to_string()),
-        "threads=1".into(),
-        "checkpoint_every=1".into(),
-        "env.num_envs=8".into(),
-        "env.randomization.model_pool=2".into(),
-        "ppo.num_steps_per_env=8".into(),
-        "ppo.num_mini_batches=2".into(),
-        "ppo.num_learning_epochs=1".into(),
-        "ppo.tile=2".into(),
-        "amp.tile=2".into(),
-        "policy.critic_hidden=[64, 32]".into(),
-        "amp.hidden=[64, 32]".into(),
-        "amp.batch_size=32".into(),
-        "amp.updates_per_iteration=2".into(),
-        "amp.replay_capacity=100".into(),
-    ];
+    let sets = common::rank_stage2_sets(iterations, terrain);
     load_toml_with_overrides(&PathBuf::from("configs/hexapod_stage2.toml"), &sets).unwrap()
-}
-
-fn tiny_terrain() -> PathBuf {
-    let path =
-        std::env::temp_dir().join(format!("gaitforge-dp-terrain-{}.toml", std::process::id()));
-    std::fs::write(
-        &path,
-        "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
-         platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n",
-    )
-    .unwrap();
-    path
 }
 
 /// Trains `cfg` into `dir` as `k` ranks, one thread each; returns rank 0's iterations.
@@ -124,7 +84,7 @@ fn stage1_ranks_match_one_process_bitwise() {
 
 #[test]
 fn stage2_ranks_match_one_process_bitwise_and_resume_on_other_counts() {
-    let terrain = tiny_terrain();
+    let terrain = common::tiny_terrain("dp", "");
     let cfg = stage2(3, &terrain);
     let one = run_dir("s2-one");
     train(&cfg, &one, &quiet(false), &AtomicBool::new(false)).unwrap();

@@ -56,42 +56,6 @@ fn mpirun(k: usize) -> Command {
     cmd
 }
 
-fn stage1_sets(iterations: usize) -> Vec<String> {
-    [
-        format!("iterations={iterations}"),
-        "env.num_envs=8".into(),
-        "ppo.num_steps_per_env=8".into(),
-        "ppo.num_mini_batches=2".into(),
-        "ppo.num_learning_epochs=2".into(),
-        "ppo.tile=2".into(),
-        "threads=1".into(),
-        "checkpoint_every=1".into(),
-    ]
-    .to_vec()
-}
-
-fn stage2_sets(terrain: &Path) -> Vec<String> {
-    [
-        "iterations=3".to_string(),
-        format!("terrain={:?}", terrain.display().to_string()),
-        "threads=1".into(),
-        "checkpoint_every=1".into(),
-        "env.num_envs=8".into(),
-        "env.randomization.model_pool=2".into(),
-        "ppo.num_steps_per_env=8".into(),
-        "ppo.num_mini_batches=2".into(),
-        "ppo.num_learning_epochs=1".into(),
-        "ppo.tile=2".into(),
-        "amp.tile=2".into(),
-        "policy.critic_hidden=[64, 32]".into(),
-        "amp.hidden=[64, 32]".into(),
-        "amp.batch_size=32".into(),
-        "amp.updates_per_iteration=2".into(),
-        "amp.replay_capacity=100".into(),
-    ]
-    .to_vec()
-}
-
 /// `gaitforge train --config CONFIG --set ... --out DIR --quiet`, under `launcher` or alone.
 fn train(launcher: Option<Command>, config: &str, sets: &[String], dir: &Path) -> Output {
     let mut cmd = match launcher {
@@ -121,7 +85,7 @@ fn train(launcher: Option<Command>, config: &str, sets: &[String], dir: &Path) -
 fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
     require_mpirun!();
     let config = "configs/hexapod_stage1.toml";
-    let sets = stage1_sets(3);
+    let sets = common::rank_stage1_sets(3);
     let one = run_dir("s1-one");
     train(None, config, &sets, &one);
     for k in [2, 3] {
@@ -135,16 +99,9 @@ fn two_and_three_ranks_give_the_checkpoint_of_one_process() {
         );
     }
     // Stage 2 with AMP, 3 ranks.
-    let terrain =
-        std::env::temp_dir().join(format!("gaitforge-mpi-terrain-{}.toml", std::process::id()));
-    std::fs::write(
-        &terrain,
-        "levels = 2\ncolumns = 2\ntile_size = 4.0\nhorizontal_scale = 0.1\nborder = 1.0\n\
-         platform_size = 2.0\n[proportions]\nslope = 1.0\nstairs_up = 1.0\n",
-    )
-    .unwrap();
+    let terrain = common::tiny_terrain("mpi", "");
     let config = "configs/hexapod_stage2.toml";
-    let sets = stage2_sets(&terrain);
+    let sets = common::rank_stage2_sets(3, &terrain);
     let one = run_dir("s2-one");
     train(None, config, &sets, &one);
     let three = run_dir("s2-3");
@@ -218,7 +175,7 @@ fn long_run(dir: &Path, tag: &str) -> (std::process::Child, String) {
         .arg(BIN)
         .args(["train", "--quiet", "--out"])
         .arg(dir);
-    for s in stage1_sets(100_000) {
+    for s in common::rank_stage1_sets(100_000) {
         cmd.args(["--set", &s]);
     }
     let child = cmd

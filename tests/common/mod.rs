@@ -126,3 +126,40 @@ pub fn assert_same_tensors(a: &Path, b: &Path) {
         );
     }
 }
+
+/// `--set` overrides that shrink the stage-1 config to seconds for the multi-rank tests: 8 envs
+/// in forward tiles of 2 (2 ranks: 4 + 4; 3 ranks: 2 + 2 + 4), one thread per rank.
+pub fn rank_stage1_sets(iterations: usize) -> Vec<String> {
+    vec![
+        format!("iterations={iterations}"),
+        "env.num_envs=8".into(),
+        "ppo.num_steps_per_env=8".into(),
+        "ppo.num_mini_batches=2".into(),
+        "ppo.num_learning_epochs=2".into(),
+        "ppo.tile=2".into(),
+        "threads=1".into(),
+        "checkpoint_every=1".into(),
+    ]
+}
+
+/// The same for stage 2 with AMP on the curriculum `terrain` (see [`tiny_terrain`]).
+pub fn rank_stage2_sets(iterations: usize, terrain: &Path) -> Vec<String> {
+    vec![
+        format!("iterations={iterations}"),
+        format!("terrain={:?}", terrain.display().to_string()),
+        "threads=1".into(),
+        "checkpoint_every=1".into(),
+        "env.num_envs=8".into(),
+        "env.randomization.model_pool=2".into(),
+        "ppo.num_steps_per_env=8".into(),
+        "ppo.num_mini_batches=2".into(),
+        "ppo.num_learning_epochs=1".into(),
+        "ppo.tile=2".into(),
+        "amp.tile=2".into(),
+        "policy.critic_hidden=[64, 32]".into(),
+        "amp.hidden=[64, 32]".into(),
+        "amp.batch_size=32".into(),
+        "amp.updates_per_iteration=2".into(),
+        "amp.replay_capacity=100".into(),
+    ]
+}
