@@ -11,7 +11,7 @@ use std::ops::Range;
 use std::sync::Arc;
 
 use super::rollout::EpisodeTally;
-use crate::dist::{Comm, Solo, all_gather, any, share};
+use crate::dist::{Comm, all_gather, any, share};
 use crate::env::VecEnv;
 use crate::rl::RolloutStorage;
 use crate::terrain::CurriculumState;
@@ -28,11 +28,6 @@ pub struct Ranks {
 }
 
 impl Ranks {
-    /// One process with all `total_envs` envs.
-    pub fn solo(total_envs: usize) -> Ranks {
-        Ranks::new(Arc::new(Solo), total_envs, 1)
-    }
-
     pub fn new(comm: Arc<dyn Comm>, total_envs: usize, unit: usize) -> Ranks {
         assert!(unit > 0, "ranks: the split unit must be positive");
         Ranks {
