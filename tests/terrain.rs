@@ -569,16 +569,19 @@ fn curriculum_distance_rule() {
         distance: 4.5,
         commanded_distance: 10.0,
         tracking: 0.0,
+        ..ResetStats::default()
     };
     let short = ResetStats {
         distance: 1.0,
         commanded_distance: 10.0,
         tracking: 1.0,
+        ..ResetStats::default()
     };
     let fine = ResetStats {
         distance: 3.0,
         commanded_distance: 4.0,
         tracking: 0.0,
+        ..ResetStats::default()
     };
     assert_eq!(c.update(0, &far), Move::Up);
     assert_eq!(c.update(0, &far), Move::Up);
@@ -626,6 +629,73 @@ fn curriculum_tracking_rule_wraps_past_the_top() {
     assert_eq!(per[0].envs, 10);
     assert!(per[0].mean_level > 0.5);
     assert_eq!(per[5].mean_level, 0.0);
+}
+
+#[test]
+fn curriculum_tracking_rule_with_a_progress_gate() {
+    let g = grid("curriculum.toml", &["levels=4"], 0);
+    let cfg = CurriculumConfig {
+        rule: PromotionRule::Tracking,
+        progress_gate: 0.5,
+        ..CurriculumConfig::default()
+    };
+    let mut c = Curriculum::new(&cfg, &g, 4, 9);
+    let stats = |tracking, progress| ResetStats {
+        tracking,
+        progress,
+        ..ResetStats::default()
+    };
+    assert_eq!(c.update(0, &stats(0.9, 0.9)), Move::Up);
+    assert_eq!(c.update(0, &stats(0.9, 0.9)), Move::Up);
+    // A robot that stood still most of the episode under a slow command can still track well
+    // (|v_cmd| = 0.2 m/s standing: exp(-0.04 / 0.25) = 0.85): not a promotion, a demotion.
+    assert_eq!(c.update(0, &stats(0.85, 0.2)), Move::Down);
+    // A middling score, which alone stays, goes down short of the gate.
+    assert_eq!(c.update(0, &stats(0.6, 0.2)), Move::Down);
+    assert_eq!(c.update(0, &stats(0.6, 0.7)), Move::Stay);
+    assert_eq!(c.cell(0).level, 0);
+    // Without the gate (the paper's rule) the same stall is promoted.
+    let paper_rule = CurriculumConfig {
+        progress_gate: 0.0,
+        ..cfg.clone()
+    };
+    let mut paper = Curriculum::new(&paper_rule, &g, 4, 9);
+    assert_eq!(paper.update(0, &stats(0.85, 0.2)), Move::Up);
+    // The gate is a fraction: refused outside [0, 1], naming the key.
+    let bad = CurriculumConfig {
+        progress_gate: 1.5,
+        ..cfg
+    };
+    let err = bad
+        .validate(std::path::Path::new("t.toml"), 4)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("curriculum.progress_gate"), "{err}");
+}
+
+#[test]
+fn progress_counts_only_the_speed_made_good_along_the_command() {
+    use gaitforge::terrain::progress_along_command as p;
+    // Values by hand: speed |(0.3, 0.4)| = 0.5; the velocity's projection on the command.
+    assert_eq!(p([0.3, 0.4, 0.1], [0.3, 0.4, 0.0]), [0.5, 0.5]);
+    assert_eq!(
+        p([0.3, 0.4, 0.0], [0.6, 0.8, 0.0]),
+        [0.5, 0.5],
+        "faster is capped"
+    );
+    assert_eq!(
+        p([0.5, 0.0, 0.0], [-0.2, 0.3, 0.0]),
+        [0.5, 0.0],
+        "backward counts 0"
+    );
+    let [s, m] = p([0.0, 0.4, 0.0], [0.1, 0.2, 0.0]);
+    assert_eq!(s, 0.4);
+    assert!((m - 0.2).abs() < 1e-15);
+    assert_eq!(
+        p([0.0, 0.0, 0.5], [0.1, 0.0, 0.0]),
+        [0.0, 0.0],
+        "a turn in place asks nothing"
+    );
 }
 
 #[test]

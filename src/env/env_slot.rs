@@ -12,6 +12,7 @@ use super::{EnvConfig, RobotState};
 use crate::control::PdController;
 use crate::mj::{Data, Warning};
 use crate::robot::Robot;
+use crate::terrain::progress_along_command;
 use crate::terrain::{GroundHeight, HeightScan};
 
 /// Read-only context shared by every env during a step.
@@ -79,6 +80,10 @@ pub struct EnvSlot {
     pub finished: Option<EpisodeSummary>,
     /// The unscaled linear-velocity tracking term of the last step (the curriculum's score).
     pub last_tracking: f64,
+    /// The last step's commanded horizontal speed and the part of it the base made good along
+    /// the command (its velocity projected on the command, clamped to [0, commanded]), m/s:
+    /// the curriculum's progress gate.
+    pub last_progress: [f64; 2],
     /// Where this episode spawned, world.
     pub origin: [f64; 3],
     /// Past the curriculum's top level (the paper): a constant yaw-rate command, no heading
@@ -128,6 +133,7 @@ impl EnvSlot {
             ground_feet: vec![0.0; feet],
             finished: None,
             last_tracking: 0.0,
+            last_progress: [0.0; 2],
             origin,
             constant_yaw: false,
         };
@@ -366,6 +372,7 @@ impl EnvSlot {
             max_contact_force: cx.max_contact_force,
         };
         self.last_tracking = tracking_lin_vel(&input);
+        self.last_progress = progress_along_command(self.command.velocity, self.state.lin_vel);
         let mut total = 0.0;
         for (k, term) in REWARD_TERMS.iter().enumerate() {
             let scale = cx.term_scales[k];

@@ -116,9 +116,9 @@ pub struct VecEnv {
     /// Episodes that ended during the last step.
     pub finished: Vec<EpisodeSummary>,
     pool_threads: rayon::ThreadPool,
-    /// Per env: the episode's spawn origin and tracking sum, for the curriculum.
+    /// Per env: the episode's spawn origin and running scores, for the curriculum.
     origins: Vec<[f64; 3]>,
-    tracking_sums: Vec<f64>,
+    tracking_sums: Vec<EpisodeSums>,
     /// Per env: steps the current episode can run, max minus the step it started at (less than
     /// the max after [`VecEnv::randomize_episode_progress`]); the curriculum judges tracking
     /// and distance over this, so a shortened first episode does not read as a poor one.
@@ -297,7 +297,7 @@ impl VecEnv {
             finished: Vec::new(),
             pool_threads,
             origins: vec![[0.0; 3]; n],
-            tracking_sums: vec![0.0; n],
+            tracking_sums: vec![EpisodeSums::default(); n],
             episode_budget: vec![0.0; n],
             arena,
             shard,
@@ -507,7 +507,7 @@ impl VecEnv {
                 .par_iter_mut()
                 .for_each(|slot| slot.reset(&cx, origins[slot.index - first]))
         });
-        self.tracking_sums.fill(0.0);
+        self.tracking_sums.fill(EpisodeSums::default());
         self.episode_budget
             .fill(self.shared.max_episode_steps() as f64);
         self.observe_all();
@@ -566,13 +566,13 @@ impl VecEnv {
                                 // blown-up state is garbage: the sequential pass below keeps the
                                 // last valid rows instead.
                                 if end != EpisodeEnd::PhysicsBlowUp {
-                                    *sum += slot.last_tracking;
+                                    sum.add(slot);
                                     slot.write_blocks(&cx, amp_layout, t_amp, false);
                                     slot.write_blocks(&cx, critic_layout, t_critic, false);
                                 }
                                 slot.finish(end);
                             } else {
-                                *sum += slot.last_tracking;
+                                sum.add(slot);
                             }
                         },
                     )
@@ -610,14 +610,15 @@ impl VecEnv {
                     commanded_distance: (cmd[0] * cmd[0] + cmd[1] * cmd[1]).sqrt()
                         * self.shared.cfg.episode_length_s
                         * (budget / max_steps),
-                    tracking: self.tracking_sums[i] / budget,
+                    tracking: self.tracking_sums[i].tracking / budget,
+                    progress: self.tracking_sums[i].progress(),
                 };
                 let g = self.shard.start + i;
                 curriculum.update(g, &stats);
                 self.origins[i] = curriculum.origin(g);
                 self.slots[i].constant_yaw = curriculum.constant_yaw(g);
             }
-            self.tracking_sums[i] = 0.0;
+            self.tracking_sums[i] = EpisodeSums::default();
             self.episode_budget[i] = max_steps;
             self.finished.push(summary);
         }
@@ -693,7 +694,7 @@ impl VecEnv {
     /// curriculum (if any) sends it.
     pub fn reset_at(&mut self, i: usize, origin: [f64; 3], yaw: f64) {
         self.origins[i] = origin;
-        self.tracking_sums[i] = 0.0;
+        self.tracking_sums[i] = EpisodeSums::default();
         self.episode_budget[i] = self.shared.max_episode_steps() as f64;
         let cx = self.shared.context();
         // The reset first places the base at the origin's z and then lifts it onto its
@@ -765,4 +766,29 @@ fn nominal_foot_xy(robot: &Robot) -> Vec<[f64; 2]> {
 fn validate(cfg: &EnvConfig) -> Result<(), EnvError> {
     use crate::config::Validate;
     Ok(cfg.validate()?)
+}
+
+/// An episode's running curriculum scores: the tracking term and the commanded and made-good
+/// speeds, summed over its steps (docs/terrain.md, "Curriculum").
+#[derive(Debug, Clone, Copy, Default)]
+struct EpisodeSums {
+    tracking: f64,
+    commanded: f64,
+    made_good: f64,
+}
+
+impl EpisodeSums {
+    fn add(&mut self, slot: &EnvSlot) {
+        self.tracking += slot.last_tracking;
+        self.commanded += slot.last_progress[0];
+        self.made_good += slot.last_progress[1];
+    }
+
+    fn progress(&self) -> f64 {
+        if self.commanded > 0.0 {
+            self.made_good / self.commanded
+        } else {
+            1.0
+        }
+    }
 }

@@ -38,6 +38,12 @@ pub struct CurriculumConfig {
     pub tracking_up: f64,
     /// Tracking rule: demote below this score (our addition; 0 never demotes).
     pub tracking_down: f64,
+    /// Tracking rule: an episode whose progress (see [`ResetStats::progress`]) stayed below
+    /// this is demoted and never promoted (our addition, default 0.5; 0 = the paper's rule
+    /// alone). Without
+    /// it a robot that stands at a riser it cannot climb, under a slow command, tracks well
+    /// enough to stay on its level or even rise.
+    pub progress_gate: f64,
     /// Distance rule: promote past this many tile sizes from the origin (legged_gym: 0.5).
     pub distance_up: f64,
     /// Distance rule: demote under this fraction of the commanded distance (legged_gym: 0.5).
@@ -54,6 +60,7 @@ impl Default for CurriculumConfig {
             max_initial_level: 0,
             tracking_up: 0.8,
             tracking_down: 0.4,
+            progress_gate: 0.5,
             distance_up: 0.5,
             distance_down: 0.5,
             constant_yaw_after_top: true,
@@ -78,6 +85,7 @@ impl CurriculumConfig {
         for (key, v) in [
             ("tracking_up", self.tracking_up),
             ("tracking_down", self.tracking_down),
+            ("progress_gate", self.progress_gate),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(bad(key, format!("{v} is outside [0, 1]")));
@@ -116,7 +124,7 @@ pub struct Cell {
 }
 
 /// What an episode achieved, handed to [`Curriculum::update`] at its reset.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ResetStats {
     /// Horizontal distance from the spawn origin to the base at the end of the episode, m.
     pub distance: f64,
@@ -127,6 +135,35 @@ pub struct ResetStats {
     /// tracking term exp(-|v_cmd - v|^2 / sigma) divided by the maximum episode length in
     /// steps, so an early fall scores low ("sustained" tracking).
     pub tracking: f64,
+    /// Progress in [0, 1]: the distance the base made good along its command over the
+    /// episode divided by the commanded distance, both summed step by step in the base frame
+    /// ([`progress_along_command`]), so turns and a command changed halfway do not count
+    /// against it; 1 when nothing was commanded.
+    pub progress: f64,
+}
+
+impl Default for ResetStats {
+    fn default() -> Self {
+        ResetStats {
+            distance: 0.0,
+            commanded_distance: 0.0,
+            tracking: 0.0,
+            progress: 1.0,
+        }
+    }
+}
+
+/// One step's `[commanded speed, speed made good along the command]`, m/s, from the base-frame
+/// command `[vx, vy, yaw_rate]` and base-frame velocity: the velocity projected on the
+/// command's direction, clamped to [0, commanded speed], so walking faster than asked does
+/// not make up for a stall and walking elsewhere counts nothing.
+pub fn progress_along_command(command: [f64; 3], lin_vel: [f64; 3]) -> [f64; 2] {
+    let speed = command[0].hypot(command[1]);
+    if speed == 0.0 {
+        return [0.0, 0.0];
+    }
+    let along = (lin_vel[0] * command[0] + lin_vel[1] * command[1]) / speed;
+    [speed, along.clamp(0.0, speed)]
 }
 
 /// How an env moved at its reset.
@@ -261,8 +298,9 @@ impl Curriculum {
                 )
             }
             PromotionRule::Tracking => {
-                let up = stats.tracking > c.tracking_up;
-                (up, !up && stats.tracking < c.tracking_down)
+                let stalled = stats.progress < c.progress_gate;
+                let up = stats.tracking > c.tracking_up && !stalled;
+                (up, !up && (stats.tracking < c.tracking_down || stalled))
             }
         };
         let cell = &mut self.cells[env];

@@ -23,7 +23,8 @@ pub use config::{
     TerrainConfig, WaveParams,
 };
 pub use curriculum::{
-    Cell, Curriculum, CurriculumConfig, CurriculumState, Move, PromotionRule, ResetStats, TypeLevel,
+    Cell, Curriculum, CurriculumConfig, CurriculumState, Move, PromotionRule, ResetStats,
+    TypeLevel, progress_along_command,
 };
 pub use error::TerrainError;
 pub use grid::{HeightGrid, Tile, tile_seed};
