@@ -126,6 +126,30 @@ fn one_and_two_threads_distill_the_same_student() {
     std::fs::remove_dir_all(teacher).unwrap();
 }
 
+/// `configs/hexapod_student.toml` trains through a delay of up to one step; the tiny runs of
+/// this file (and the multi-rank ones of data_parallel.rs) take it from there, so their
+/// determinism covers the delayed path. Here: the delay is wired to the student's input.
+#[test]
+fn the_observation_delay_changes_what_the_student_learns() {
+    let teacher = tiny_teacher("delay");
+    let stop = AtomicBool::new(false);
+    let runs: Vec<Vec<u8>> = [0, 1]
+        .iter()
+        .map(|&delay| {
+            let dir = temp(&format!("delay-{delay}"));
+            let mut cfg = tiny(&teacher, 2, 1);
+            assert_eq!(cfg.max_observation_delay, 1, "the shipped config's");
+            cfg.max_observation_delay = delay;
+            distill(&cfg, &dir, &quiet(false), &stop).unwrap();
+            let bytes = std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap();
+            std::fs::remove_dir_all(&dir).unwrap();
+            tensor_bytes(&bytes)
+        })
+        .collect();
+    assert!(runs[0] != runs[1], "a delay left the student unchanged");
+    std::fs::remove_dir_all(teacher).unwrap();
+}
+
 #[test]
 fn a_stage1_policy_is_refused_as_teacher() {
     let dir = temp("stage1");

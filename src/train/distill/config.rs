@@ -86,6 +86,11 @@ pub struct DistillConfig {
     /// a run across MPI ranks hands out envs in whole tiles of this size (docs/cluster.md).
     /// 1 to 65536.
     pub forward_tile: usize,
+    /// Observation latency the student learns through, in policy steps: each iteration every
+    /// env draws a delay in 0 ..= this, and its student acts on the observation that many steps
+    /// old while the teacher labels the current one (docs/learning.md, "Observation delay").
+    /// 0 = none. At most 10.
+    pub max_observation_delay: usize,
     /// The student's networks and update. `memory_input`, `proprio`, `latent_dim`,
     /// `low_level_hidden`, `low_level_output_activation` and `activation` are the teacher's and
     /// are taken from it.
@@ -107,6 +112,7 @@ impl Default for DistillConfig {
             start_levels: StartLevels::Initial,
             teacher_share: TeacherShare::default(),
             forward_tile: crate::rl::student::RUNNER_TILE,
+            max_observation_delay: 0,
             student: StudentConfig::default(),
         }
     }
@@ -133,6 +139,7 @@ impl Validate for DistillConfig {
         check::at_least_one("num_steps_per_env", self.num_steps_per_env)?;
         check::at_least_one("checkpoint_every", self.checkpoint_every)?;
         check::count("forward_tile", self.forward_tile, 1..=crate::rl::MAX_TILE)?;
+        check::count("max_observation_delay", self.max_observation_delay, 0..=10)?;
         if !(0.0..=1.0).contains(&self.teacher_share.start) {
             return Err(InvalidValue::new(
                 "teacher_share.start",

@@ -3,6 +3,7 @@
 
 mod checkpoint;
 mod config;
+mod observation_delay;
 mod run;
 
 use std::ops::Range;
@@ -12,6 +13,7 @@ pub use checkpoint::{
     load_student_policy, read_student_metadata, save_student_checkpoint, save_student_weights,
 };
 pub use config::{DistillConfig, StartLevels, TeacherShare};
+pub use observation_delay::ObservationDelay;
 pub use run::{DistillOutcome, distill, distill_as};
 
 use crate::rl::student::StudentConfig;

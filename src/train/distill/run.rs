@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::checkpoint::{StudentCheckpoint, load_student_checkpoint, save_student_checkpoint};
-use super::{DistillConfig, StartLevels, student_config_for};
+use super::{DistillConfig, ObservationDelay, StartLevels, student_config_for};
 use crate::config::Validate;
 use crate::dist::{Comm, Solo};
 use crate::env::{ObsBlock, VecEnv};
@@ -286,6 +286,8 @@ fn run(
         vec![0.0; env.critic_layout.size * n],
     );
     let (mut student_actions, mut actions) = (vec![0.0; n * act_dim], vec![0.0; n * act_dim]);
+    let mut delay = ObservationDelay::new(cfg.max_observation_delay, n, obs_dim);
+    let mut seen = vec![0.0; n * obs_dim];
     let started = Instant::now();
     let mut iteration = start;
     let mut policy_steps = 0u64;
@@ -301,6 +303,7 @@ fn run(
         // Drawn for every env of the run, so the stream continues as in one process.
         let drawn: Vec<bool> = (0..total).map(|_| rng.random::<f64>() < share).collect();
         let by_teacher = &drawn[own.clone()];
+        delay.draw(cfg.seed, iteration, total, own.clone());
         let collect_started = Instant::now();
         data.clear();
         let (h, c) = runner.state();
@@ -317,14 +320,22 @@ fn run(
                 &mut values,
                 &mut latents,
             );
-            runner.act(&trainer.policy, &obs, &mut student_actions, None);
+            // The student's view: the observation its delay old (the current one when off).
+            let student_obs = if delay.is_off() {
+                &obs
+            } else {
+                delay.view(&obs, &mut seen);
+                &seen
+            };
+            runner.act(&trainer.policy, student_obs, &mut student_actions, None);
             for (e, &teacher_acts) in by_teacher.iter().enumerate() {
                 let from = if teacher_acts { &mu } else { &student_actions };
                 let r = e * act_dim..(e + 1) * act_dim;
                 actions[r.clone()].copy_from_slice(&from[r]);
             }
             env.step(&actions);
-            data.add_step(&obs, &mu, &latents, &env.buffers.dones)?;
+            data.add_step(student_obs, &mu, &latents, &env.buffers.dones)?;
+            delay.after_step(&env.buffers.dones);
             runner.reset(&env.buffers.dones);
             for episode in &env.finished {
                 tally.add(episode);
