@@ -39,10 +39,10 @@ pub struct CurriculumConfig {
     /// Tracking rule: demote below this score (our addition; 0 never demotes).
     pub tracking_down: f64,
     /// Tracking rule: an episode whose progress (see [`ResetStats::progress`]) stayed below
-    /// this is demoted and never promoted (our addition, default 0.5; 0 = the paper's rule
-    /// alone). Without
-    /// it a robot that stands at a riser it cannot climb, under a slow command, tracks well
-    /// enough to stay on its level or even rise.
+    /// this is demoted and never promoted (our addition; the default 0 is the paper's rule
+    /// alone). Without it a robot that stands at a riser it cannot climb, under a slow command,
+    /// tracks well enough to stay on its level or even rise. Off by default: the hexapod teacher
+    /// trained with 0.5 climbed and descended the stair test worse (docs/terrain.md).
     pub progress_gate: f64,
     /// Distance rule: promote past this many tile sizes from the origin (legged_gym: 0.5).
     pub distance_up: f64,
@@ -60,7 +60,7 @@ impl Default for CurriculumConfig {
             max_initial_level: 0,
             tracking_up: 0.8,
             tracking_down: 0.4,
-            progress_gate: 0.5,
+            progress_gate: 0.0,
             distance_up: 0.5,
             distance_down: 0.5,
             constant_yaw_after_top: true,
