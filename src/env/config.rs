@@ -201,6 +201,9 @@ pub struct RewardScales {
     pub dof_vel_limits: f64,
     /// sum over feet max(|f| - f_limit, 0).
     pub feet_contact_forces: f64,
+    /// Number of feet whose horizontal contact force exceeds `gait.stumble_ratio` times the
+    /// vertical one (a foot pushing into a riser); 0 (off) by default.
+    pub feet_stumble: f64,
     /// Stage 1: sum (1 - C_i) exp(-|F_i|^2 / sigma_cf).
     pub swing_force_tracking: f64,
     /// Stage 1: sum C_i (1 - exp(-|F_i|^2 / sigma_cf)): load on the feet meant to stand (ours,
@@ -235,6 +238,7 @@ impl Default for RewardScales {
             torque_limits: -0.01,
             dof_vel_limits: -0.1,
             feet_contact_forces: -0.02,
+            feet_stumble: 0.0,
             swing_force_tracking: 4.0,
             stance_force_tracking: 0.0,
             stance_velocity_tracking: 4.0,
@@ -269,6 +273,10 @@ pub struct GaitRewardConfig {
     /// Foot force above which feet_contact_forces penalizes, N; 0 = the robot's weight; not
     /// negative.
     pub max_contact_force: f64,
+    /// Horizontal over vertical foot force above which `feet_stumble` counts a foot; positive.
+    /// legged_gym's 5 suits vertical risers; on a heightfield a riser is a slope of rise over
+    /// one cell (docs/rewards.md, "feet_stumble").
+    pub stumble_ratio: f64,
 }
 
 impl Default for GaitRewardConfig {
@@ -281,6 +289,7 @@ impl Default for GaitRewardConfig {
             joint_velocity_limit: 20.0,
             soft_torque_limit: 0.95,
             max_contact_force: 0.0,
+            stumble_ratio: 5.0,
         }
     }
 }
@@ -462,6 +471,7 @@ impl Validate for RewardScales {
             ("torque_limits", self.torque_limits),
             ("dof_vel_limits", self.dof_vel_limits),
             ("feet_contact_forces", self.feet_contact_forces),
+            ("feet_stumble", self.feet_stumble),
             ("swing_force_tracking", self.swing_force_tracking),
             ("stance_force_tracking", self.stance_force_tracking),
             ("stance_velocity_tracking", self.stance_velocity_tracking),
@@ -484,7 +494,8 @@ impl Validate for GaitRewardConfig {
         check::positive("joint_velocity_limit", self.joint_velocity_limit)?;
         check::positive("soft_torque_limit", self.soft_torque_limit)?;
         check::in_range("soft_torque_limit", self.soft_torque_limit, 0.0..=1.0)?;
-        check::non_negative("max_contact_force", self.max_contact_force)
+        check::non_negative("max_contact_force", self.max_contact_force)?;
+        check::positive("stumble_ratio", self.stumble_ratio)
     }
 }
 

@@ -370,6 +370,7 @@ impl EnvSlot {
             joint_velocity_limit: gait.joint_velocity_limit,
             soft_torque_limit: gait.soft_torque_limit,
             max_contact_force: cx.max_contact_force,
+            stumble_ratio: gait.stumble_ratio,
         };
         self.last_tracking = tracking_lin_vel(&input);
         self.last_progress = progress_along_command(self.command.velocity, self.state.lin_vel);

@@ -118,7 +118,7 @@ pub struct VecEnv {
     pool_threads: rayon::ThreadPool,
     /// Per env: the episode's spawn origin and running scores, for the curriculum.
     origins: Vec<[f64; 3]>,
-    tracking_sums: Vec<EpisodeSums>,
+    episode_sums: Vec<EpisodeSums>,
     /// Per env: steps the current episode can run, max minus the step it started at (less than
     /// the max after [`VecEnv::randomize_episode_progress`]); the curriculum judges tracking
     /// and distance over this, so a shortened first episode does not read as a poor one.
@@ -297,7 +297,7 @@ impl VecEnv {
             finished: Vec::new(),
             pool_threads,
             origins: vec![[0.0; 3]; n],
-            tracking_sums: vec![EpisodeSums::default(); n],
+            episode_sums: vec![EpisodeSums::default(); n],
             episode_budget: vec![0.0; n],
             arena,
             shard,
@@ -507,7 +507,7 @@ impl VecEnv {
                 .par_iter_mut()
                 .for_each(|slot| slot.reset(&cx, origins[slot.index - first]))
         });
-        self.tracking_sums.fill(EpisodeSums::default());
+        self.episode_sums.fill(EpisodeSums::default());
         self.episode_budget
             .fill(self.shared.max_episode_steps() as f64);
         self.observe_all();
@@ -540,7 +540,7 @@ impl VecEnv {
             let cx = self.shared.context();
             let slots = &mut self.slots;
             let b = &mut self.buffers;
-            let sums = &mut self.tracking_sums;
+            let sums = &mut self.episode_sums;
             let (amp_layout, critic_layout) = (&self.amp_layout, &self.critic_layout);
             self.pool_threads.install(|| {
                 slots
@@ -610,15 +610,15 @@ impl VecEnv {
                     commanded_distance: (cmd[0] * cmd[0] + cmd[1] * cmd[1]).sqrt()
                         * self.shared.cfg.episode_length_s
                         * (budget / max_steps),
-                    tracking: self.tracking_sums[i].tracking / budget,
-                    progress: self.tracking_sums[i].progress(),
+                    tracking: self.episode_sums[i].tracking / budget,
+                    progress: self.episode_sums[i].progress(),
                 };
                 let g = self.shard.start + i;
                 curriculum.update(g, &stats);
                 self.origins[i] = curriculum.origin(g);
                 self.slots[i].constant_yaw = curriculum.constant_yaw(g);
             }
-            self.tracking_sums[i] = EpisodeSums::default();
+            self.episode_sums[i] = EpisodeSums::default();
             self.episode_budget[i] = max_steps;
             self.finished.push(summary);
         }
@@ -694,7 +694,7 @@ impl VecEnv {
     /// curriculum (if any) sends it.
     pub fn reset_at(&mut self, i: usize, origin: [f64; 3], yaw: f64) {
         self.origins[i] = origin;
-        self.tracking_sums[i] = EpisodeSums::default();
+        self.episode_sums[i] = EpisodeSums::default();
         self.episode_budget[i] = self.shared.max_episode_steps() as f64;
         let cx = self.shared.context();
         // The reset first places the base at the origin's z and then lifts it onto its

@@ -30,4 +30,6 @@ pub struct RewardInput<'a> {
     pub joint_velocity_limit: f64,
     pub soft_torque_limit: f64,
     pub max_contact_force: f64,
+    /// Horizontal over vertical foot force above which a foot stumbles.
+    pub stumble_ratio: f64,
 }

@@ -71,6 +71,11 @@ pub const REWARD_TERMS: &[RewardTerm] = &[
         value: feet_contact_forces,
     },
     RewardTerm {
+        name: "feet_stumble",
+        scale: |s| s.feet_stumble,
+        value: feet_stumble,
+    },
+    RewardTerm {
         name: "swing_force_tracking",
         scale: |s| s.swing_force_tracking,
         value: swing_force_tracking,
@@ -182,6 +187,21 @@ pub fn feet_contact_forces(r: &RewardInput) -> f64 {
         .iter()
         .map(|f| (norm_sq(f).sqrt() - r.max_contact_force).max(0.0))
         .sum()
+}
+
+/// Number of feet pushing into a steep face: in contact (|F| > 1 N, as for contact
+/// detection) with a horizontal force above `stumble_ratio` times the vertical one. Flat ground
+/// cannot trigger it below the friction coefficient; a foot against a riser does
+/// (docs/rewards.md, "feet_stumble").
+pub fn feet_stumble(r: &RewardInput) -> f64 {
+    r.state
+        .foot_force
+        .iter()
+        .filter(|f| {
+            let horizontal = (sq(f[0]) + sq(f[1])).sqrt();
+            norm_sq(&f[..]) > 1.0 && horizontal > r.stumble_ratio * f[2].abs()
+        })
+        .count() as f64
 }
 
 /// sum (1 - C_i) exp(-|F_i|^2 / sigma_cf): feet meant to swing carry no force.
@@ -317,6 +337,7 @@ mod tests {
             joint_velocity_limit: 20.0,
             soft_torque_limit: 1.0,
             max_contact_force: 4.0,
+            stumble_ratio: 5.0,
         }
     }
 
@@ -363,6 +384,21 @@ mod tests {
         close(dof_vel_limits(&r), 5.0);
         // foot 2: |(3, 0, 4)| = 5, 5 - 4 = 1
         close(feet_contact_forces(&r), 1.0);
+        // Foot 2: horizontal 3 N < 5 x 4 N vertical; foot 1 carries no force.
+        close(feet_stumble(&r) + 1.0, 1.0);
+    }
+
+    #[test]
+    fn a_foot_pushing_into_a_riser_stumbles() {
+        let mut c = case();
+        // Foot 1 against a wall: 12 N horizontal, 2 N vertical (ratio 6 > 5); foot 2 just
+        // below the ratio (10 N vs 2 N, ratio 5, not above it); a third foot's 0.6 N push is
+        // under the 1 N contact threshold even though it is all horizontal.
+        c.state.foot_force = vec![[12.0, 0.0, -2.0], [6.0, 8.0, 2.0], [0.6, 0.0, 0.0]];
+        close(feet_stumble(&input(&c)), 1.0);
+        let mut r = input(&c);
+        r.stumble_ratio = 4.0;
+        close(feet_stumble(&r), 2.0);
     }
 
     #[test]
