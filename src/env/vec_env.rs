@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::env_slot::{EnvSlot, EpisodeEnd, EpisodeSummary, StepContext};
 use super::randomization::{ModelVariant, build_model_pool};
-use super::rewards::REWARD_TERMS;
+use super::rewards::{LOGGED_ONLY_WHEN_ON, REWARD_TERMS};
 use super::{EnvConfig, ObsBlock, ObsLayout, ObsShape};
 use crate::mj::Data;
 use crate::robot::{ArenaSize, Robot};
@@ -384,6 +384,18 @@ impl VecEnv {
     /// Names of the reward terms, in the order of [`EpisodeSummary::terms`].
     pub fn reward_term_names(&self) -> Vec<&'static str> {
         REWARD_TERMS.iter().map(|t| t.name).collect()
+    }
+    /// Indices into [`Self::reward_term_names`] of the terms metrics.csv logs: all but those of
+    /// [`LOGGED_ONLY_WHEN_ON`] whose scale is 0.
+    pub fn logged_reward_terms(&self) -> Vec<usize> {
+        REWARD_TERMS
+            .iter()
+            .enumerate()
+            .filter(|(k, t)| {
+                self.shared.term_scales[*k] != 0.0 || !LOGGED_ONLY_WHEN_ON.contains(&t.name)
+            })
+            .map(|(k, _)| k)
+            .collect()
     }
     /// Mean curriculum level per terrain type (empty on flat ground).
     pub fn mean_level_per_type(&self) -> Vec<crate::terrain::TypeLevel> {

@@ -81,6 +81,8 @@ pub struct Bookkeeping {
     /// Policy steps of one iteration (steps per env times envs).
     steps_per_iteration: usize,
     term_names: Vec<&'static str>,
+    /// Indices of the terms metrics.csv logs ([`VecEnv::logged_reward_terms`]).
+    logged_terms: Vec<usize>,
 }
 
 impl Bookkeeping {
@@ -98,6 +100,7 @@ impl Bookkeeping {
             checkpoint_every: cfg.checkpoint_every,
             steps_per_iteration: cfg.ppo.num_steps_per_env * env.total_envs(),
             term_names: env.reward_term_names(),
+            logged_terms: env.logged_reward_terms(),
         }
     }
 
@@ -129,11 +132,15 @@ impl Bookkeeping {
             update: *stats,
             action_std: rollout.action_std,
             reward_terms: RewardTerms {
-                names: self.term_names.clone(),
-                values: finished
-                    .terms
+                names: self
+                    .logged_terms
                     .iter()
-                    .map(|s| finished.per_episode(*s))
+                    .map(|&k| self.term_names[k])
+                    .collect(),
+                values: self
+                    .logged_terms
+                    .iter()
+                    .map(|&k| finished.per_episode(finished.terms[k]))
                     .collect(),
             },
         }

@@ -214,8 +214,13 @@ fn run(
     };
     let mut books = if ranks.is_root() {
         write_config(cfg, out_dir)?;
-        let mut columns =
-            IterationRow::columns(&env.reward_term_names()).context("metrics columns")?;
+        let names = env.reward_term_names();
+        let logged: Vec<_> = env
+            .logged_reward_terms()
+            .iter()
+            .map(|&k| names[k])
+            .collect();
+        let mut columns = IterationRow::columns(&logged).context("metrics columns")?;
         columns.extend(LevelColumns::of(&env).names);
         columns.extend(stage.column_names());
         let metrics = open_metrics(

@@ -5,4 +5,4 @@ mod input;
 mod terms;
 
 pub use input::RewardInput;
-pub use terms::{REWARD_TERMS, RewardTerm, tracking_lin_vel};
+pub use terms::{LOGGED_ONLY_WHEN_ON, REWARD_TERMS, RewardTerm, tracking_lin_vel};

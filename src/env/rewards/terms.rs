@@ -102,6 +102,11 @@ pub const REWARD_TERMS: &[RewardTerm] = &[
     },
 ];
 
+/// Terms added after runs had been shipped: metrics.csv gets their column only when they are on,
+/// so the header of a run that does not use them stays the one it was trained with and its
+/// `--resume` keeps its rows.
+pub const LOGGED_ONLY_WHEN_ON: &[&str] = &["feet_stumble"];
+
 fn sq(x: f64) -> f64 {
     x * x
 }
