@@ -754,6 +754,11 @@ impl VecEnv {
         }
     }
 
+    /// The height scan the observations sample (its points in the yaw frame).
+    pub fn height_scan(&self) -> &HeightScan {
+        &self.shared.scan
+    }
+
     /// World z of the ground at (x, y), m: the grid's surface, or 0 on the flat floor.
     pub fn ground_height(&self, x: f64, y: f64) -> f64 {
         self.shared.context().ground.height(x, y)

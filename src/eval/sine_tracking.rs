@@ -10,7 +10,7 @@ use super::drive::Driver;
 use super::gait::{GaitMetrics, gait_metrics};
 use super::gait_eval::GaitTrace;
 use super::measure::{contact_threshold, foot_contacts, measured_velocity};
-use super::stairs::{Direction, StairTile};
+use super::stairs::{Direction, Reach, StairTile};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 use crate::math::quat_from_wxyz;
@@ -216,7 +216,7 @@ pub fn eval_sine_tracking(
     let groups = robot.gait_groups.clone();
     let feet = robot.config.feet.clone();
     let joints = env.num_actions();
-    let flight = tile.flight(Direction::Up, 0.0, 0.0);
+    let flight = tile.flight(Direction::Up, Reach::default(), 0.0);
     let origin_z = env.ground_height(flight.start_x, tile.centre_y);
     let steps = (cfg.duration_s / dt).round() as usize;
     let settle = ((cfg.settle_s / dt).round() as usize).min(steps);

@@ -34,7 +34,8 @@ pub struct StairsEvalConfig {
     /// Time limit = `time_margin` x (distance to the goal / slowest speed) + `time_extra_s`.
     pub time_margin: f64,
     pub time_extra_s: f64,
-    /// "down" starts: the rearmost foot this far inside the top tread's outer edge, m.
+    /// "down" starts: every foot at least this far inside the top landing's edges, m (the
+    /// outer edge behind, the first riser ahead).
     pub edge_margin: f64,
     /// Foot force above which a foot is in contact, N; 0 = 2% of the robot's weight.
     pub contact_threshold_n: f64,
@@ -80,7 +81,7 @@ impl Direction {
 /// One flight's x positions (world, m) as the trials use them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Flight {
-    /// Where the base starts at yaw 0 ("down": depends on the robot's rear reach).
+    /// Where the base starts at yaw 0 ("down": depends on the robot's reach).
     pub start_x: f64,
     /// Where the steps begin: gait metrics count from the base passing it.
     pub stairs_x: f64,
@@ -103,6 +104,8 @@ pub struct StairTile {
     pub low_edge_x: f64,
     /// The first flat sample of the +x flight's top tread.
     pub top_tread_x: f64,
+    /// The last flat sample of the -x flight's top landing, before its first riser down.
+    pub landing_end_x: f64,
     pub risers: usize,
 }
 
@@ -124,12 +127,17 @@ impl StairTile {
             platform_x: [x0 + (inner as f64) * h, x0 + ((n - inner) as f64) * h],
             low_edge_x: x0,
             top_tread_x: x0 + ((n - w - landing + 1) as f64) * h,
+            landing_end_x: x0 + ((w + landing - 1) as f64) * h,
             risers,
         }
     }
 
-    /// The flight of `direction` for a robot reaching `rear_reach` m behind its base.
-    pub fn flight(&self, direction: Direction, rear_reach: f64, edge_margin: f64) -> Flight {
+    /// The flight of `direction` for a robot with `reach` at its start yaw.
+    ///
+    /// "down" starts on the top landing, as far back as keeps the height scan's rear rows on
+    /// it (a scan hanging over the tile's outer edge sees a cliff no trained terrain has),
+    /// but never with a foot within `edge_margin` of either edge of the landing.
+    pub fn flight(&self, direction: Direction, reach: Reach, edge_margin: f64) -> Flight {
         let rise = self.risers as f64 * self.riser_m;
         match direction {
             Direction::Up => Flight {
@@ -139,7 +147,10 @@ impl StairTile {
                 rise_m: rise,
             },
             Direction::Down => {
-                let start_x = self.low_edge_x + edge_margin + rear_reach;
+                let lo = self.low_edge_x + edge_margin + reach.feet_behind;
+                let hi = self.landing_end_x - edge_margin - reach.feet_ahead;
+                let want = self.low_edge_x + reach.scan_behind;
+                let start_x = want.min(hi).max(lo);
                 Flight {
                     start_x,
                     stairs_x: start_x,
@@ -147,6 +158,38 @@ impl StairTile {
                     rise_m: -rise,
                 }
             }
+        }
+    }
+}
+
+/// How far a robot standing at its nominal pose reaches along world x from its base, m, at
+/// one yaw.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reach {
+    /// The rearmost foot's back edge, behind the base.
+    pub feet_behind: f64,
+    /// The foremost foot's front edge, ahead of the base.
+    pub feet_ahead: f64,
+    /// The height scan's rearmost point, behind the base.
+    pub scan_behind: f64,
+}
+
+impl Reach {
+    /// `feet`: foot centres (base frame x, y); `radius`: the largest foot radius; `scan`: the
+    /// height scan's points (yaw frame x, y).
+    pub fn at_yaw(feet: &[[f64; 2]], radius: f64, scan: &[[f64; 2]], yaw: f64) -> Reach {
+        let (s, c) = yaw.sin_cos();
+        // The farthest of `points` along world x times `sign`.
+        let farthest = |points: &[[f64; 2]], sign: f64| {
+            points
+                .iter()
+                .map(|&[x, y]| sign * (c * x - s * y))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        Reach {
+            feet_behind: farthest(feet, -1.0) + radius,
+            feet_ahead: farthest(feet, 1.0) + radius,
+            scan_behind: farthest(scan, -1.0).max(0.0),
         }
     }
 }
@@ -166,15 +209,6 @@ fn nominal_feet(robot: &Robot) -> (Vec<[f64; 2]>, f64) {
         .collect();
     let radius = robot.foot_radii.iter().copied().fold(0.0, f64::max);
     (feet, radius)
-}
-
-/// How far behind the base (along world -x) the rearmost foot's edge stands at `yaw`.
-fn rear_reach(feet: &[[f64; 2]], radius: f64, yaw: f64) -> f64 {
-    let (s, c) = yaw.sin_cos();
-    feet.iter()
-        .map(|&[x, y]| -(c * x - s * y))
-        .fold(f64::NEG_INFINITY, f64::max)
-        + radius
 }
 
 /// Successes, falls and timeouts of one height and direction.
@@ -302,6 +336,8 @@ pub fn eval_stairs_filmed(
     let groups = robot.gait_groups.clone();
     let threshold = contact_threshold(cfg.contact_threshold_n, robot.model.total_mass());
     let (feet, radius) = nominal_feet(robot);
+    let scan = env.height_scan().points().to_vec();
+    let reach = |yaw: f64| Reach::at_yaw(&feet, radius, &scan, yaw);
     let robot_name = robot.config.name.clone();
     let dt = env.policy_dt();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
@@ -317,15 +353,14 @@ pub fn eval_stairs_filmed(
     let mut trials = Vec::new();
     for direction in Direction::BOTH {
         for tile in &tiles {
-            let nominal = tile.flight(direction, rear_reach(&feet, radius, 0.0), cfg.edge_margin);
+            let nominal = tile.flight(direction, reach(0.0), cfg.edge_margin);
             let distance = (nominal.goal_x - nominal.start_x).max(0.0);
             let time_limit_s = cfg.time_margin * distance / cfg.speed[0] + cfg.time_extra_s;
             for _ in 0..cfg.trials {
                 let y = tile.centre_y + uniform(&mut rng, -cfg.lateral_offset, cfg.lateral_offset);
                 let yaw = uniform(&mut rng, -cfg.yaw_perturbation, cfg.yaw_perturbation);
                 let vx = uniform(&mut rng, cfg.speed[0], cfg.speed[1]);
-                let flight =
-                    tile.flight(direction, rear_reach(&feet, radius, yaw), cfg.edge_margin);
+                let flight = tile.flight(direction, reach(yaw), cfg.edge_margin);
                 let x = flight.start_x;
                 trials.push(Trial {
                     origin: [x, y, env.ground_height(x, y)],
@@ -550,11 +585,27 @@ mod tests {
             }
             // One sample before the top lies the tread below.
             assert!((z(t.top_tread_x - 0.025) - 9.0 * t.riser_m).abs() < 1e-5);
-            let up = t.flight(Direction::Up, 0.3, 0.05);
+            // The -x top landing is flat from the edge to 1.275 m; 1.3 m is the tread below.
+            assert!((t.landing_end_x - (x0 + 1.275)).abs() < 1e-9);
+            assert!((z(t.landing_end_x) - top).abs() < 1e-5);
+            assert!((z(t.landing_end_x + 0.025) - 9.0 * t.riser_m).abs() < 1e-5);
+            let reach = |scan_behind| Reach {
+                feet_behind: 0.3,
+                feet_ahead: 0.4,
+                scan_behind,
+            };
+            let up = t.flight(Direction::Up, reach(0.85), 0.05);
             assert!((up.goal_x - (x0 + 8.725)).abs() < 1e-9 && up.start_x == x0 + 5.0);
-            let down = t.flight(Direction::Down, 0.3, 0.05);
-            assert!((down.start_x - (x0 + 0.35)).abs() < 1e-9);
+            // The scan fits on the landing: its rear row just at the outer edge.
+            let down = t.flight(Direction::Down, reach(0.5), 0.05);
+            assert!((down.start_x - (x0 + 0.5)).abs() < 1e-9);
             assert_eq!(down.goal_x, t.platform_x[0]);
+            // It does not: the front feet stop 5 cm before the riser (1.275 - 0.05 - 0.4).
+            let down = t.flight(Direction::Down, reach(0.85), 0.05);
+            assert!((down.start_x - (x0 + 0.825)).abs() < 1e-9);
+            // A scan shorter than the feet: the rear feet stop 5 cm inside the outer edge.
+            let down = t.flight(Direction::Down, reach(0.1), 0.05);
+            assert!((down.start_x - (x0 + 0.35)).abs() < 1e-9);
         }
         let risers: Vec<f64> = tiles.iter().map(|t| t.riser_m).collect();
         for (r, want) in risers.iter().zip([0.10, 0.15, 0.20]) {
@@ -563,10 +614,20 @@ mod tests {
     }
 
     #[test]
-    fn rear_reach_turns_with_yaw() {
+    fn reach_turns_with_yaw() {
         let feet = [[0.3, 0.2], [-0.3, 0.2], [-0.3, -0.2]];
-        assert!((rear_reach(&feet, 0.02, 0.0) - 0.32).abs() < 1e-12);
-        // Turned 90 deg left, the feet at y = -0.2 come to x = +0.2... and those at +0.2 to -0.2.
-        assert!((rear_reach(&feet, 0.0, std::f64::consts::FRAC_PI_2) - 0.2).abs() < 1e-12);
+        let scan = [[-0.8, -0.5], [-0.8, 0.5], [0.8, 0.5]];
+        let r = Reach::at_yaw(&feet, 0.02, &scan, 0.0);
+        assert!((r.feet_behind - 0.32).abs() < 1e-12 && (r.feet_ahead - 0.32).abs() < 1e-12);
+        assert!((r.scan_behind - 0.8).abs() < 1e-12);
+        // Turned 90 deg left, body y becomes world -x: the feet at y = +0.2 come to x = -0.2,
+        // those at -0.2 to +0.2, and the scan's +0.5 column to x = -0.5.
+        let r = Reach::at_yaw(&feet, 0.0, &scan, std::f64::consts::FRAC_PI_2);
+        assert!((r.feet_behind - 0.2).abs() < 1e-12 && (r.feet_ahead - 0.2).abs() < 1e-12);
+        assert!((r.scan_behind - 0.5).abs() < 1e-12);
+        // Turned 0.1 rad: the scan's corner (-0.8, +0.5) reaches 0.8 cos 0.1 + 0.5 sin 0.1.
+        let r = Reach::at_yaw(&feet, 0.0, &scan, 0.1);
+        let want = 0.8 * 0.1f64.cos() + 0.5 * 0.1f64.sin();
+        assert!((r.scan_behind - want).abs() < 1e-12, "{}", r.scan_behind);
     }
 }
