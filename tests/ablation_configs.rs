@@ -105,6 +105,7 @@ fn each_ablation_run_trains_with_its_own_reward() {
     let opts = RunOptions {
         resume: false,
         progress: false,
+        new_discriminator: false,
     };
     for (path, discriminator, gait_reward) in [
         (BR, false, false),

@@ -93,6 +93,7 @@ fn training_on_a_9x13_scan_grid_records_a_117_point_scan() {
     let opts = RunOptions {
         resume: false,
         progress: false,
+        new_discriminator: false,
     };
     let out = train(&cfg, &run, &opts, &AtomicBool::new(false)).unwrap();
     assert_eq!(out.iterations, 2);

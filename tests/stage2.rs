@@ -11,8 +11,8 @@ use gaitforge::rl::ActorCritic;
 use gaitforge::rl::amp::{Amp, AmpConfig, ReplayBuffer};
 use gaitforge::robot::robot_config_path;
 use gaitforge::train::{
-    AMP_STATE_FILE, CHECKPOINT_FILE, METRICS_FILE, RunOptions, TrainConfig, load_expert,
-    load_policy_checkpoint, read_training_metadata, train, warm_start,
+    AMP_STATE_FILE, CHECKPOINT_FILE, FinishConfig, METRICS_FILE, RunOptions, TrainConfig,
+    load_expert, load_policy_checkpoint, read_training_metadata, train, warm_start,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -73,6 +73,7 @@ fn quiet(resume: bool) -> RunOptions {
     RunOptions {
         resume,
         progress: false,
+        new_discriminator: false,
     }
 }
 
@@ -162,6 +163,83 @@ fn a_resume_refuses_a_discriminator_of_another_iteration() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Bytes of the replay buffer's stored states in the AMP state file of the run in `dir`.
+fn replay_bytes(dir: &Path) -> usize {
+    let tensors = tensors(&dir.join(AMP_STATE_FILE));
+    let (_, data) = tensors
+        .iter()
+        .find(|(name, _)| name == "replay.states")
+        .expect("the replay buffer's states are stored");
+    data.len()
+}
+
+#[test]
+fn a_new_discriminator_continues_a_run_kept_without_its_amp_state() {
+    let terrain = tiny_terrain("newdisc");
+    let stop = AtomicBool::new(false);
+    let (kept, bare) = (run_dir("newdisc-kept"), run_dir("newdisc-bare"));
+    for dir in [&kept, &bare] {
+        train(&tiny(1, &terrain, 2), dir, &quiet(false), &stop).unwrap();
+    }
+    // A shipped policy folder: the checkpoint without the discriminator's file.
+    std::fs::remove_file(bare.join(AMP_STATE_FILE)).unwrap();
+    let err = format!(
+        "{:#}",
+        train(&tiny(2, &terrain, 2), &bare, &quiet(true), &stop).unwrap_err()
+    );
+    assert!(
+        err.contains(AMP_STATE_FILE) && err.contains("--new-discriminator"),
+        "{err}"
+    );
+    let fresh = RunOptions {
+        new_discriminator: true,
+        ..quiet(true)
+    };
+    let resumed = train(&tiny(2, &terrain, 2), &bare, &fresh, &stop).unwrap();
+    assert_eq!((resumed.iterations, resumed.policy_steps), (2, 8 * 8));
+    let (_, rows) = untimed_metrics(&bare);
+    let iterations: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(iterations, ["1", "2"], "the metrics continue");
+    train(&tiny(2, &terrain, 2), &kept, &quiet(true), &stop).unwrap();
+    // One iteration is 8 envs x 8 steps = 64 transitions; the buffer holds 100. The continued
+    // buffer holds both iterations' (100, full), the new one only the second's (64).
+    let state_dim = replay_bytes(&kept) / (100 * 4);
+    assert_eq!(replay_bytes(&kept), 100 * state_dim * 4);
+    assert_eq!(replay_bytes(&bare), 64 * state_dim * 4);
+
+    // Stage 1 has no discriminator to start afresh; a fresh run has nothing to continue.
+    let plain = tiny_plain(2, &terrain);
+    let stage1 = run_dir("newdisc-stage1");
+    train(&tiny_plain(1, &terrain), &stage1, &quiet(false), &stop).unwrap();
+    let err = format!("{:#}", train(&plain, &stage1, &fresh, &stop).unwrap_err());
+    assert!(err.contains("no discriminator"), "{err}");
+    let fresh_run = RunOptions {
+        new_discriminator: true,
+        ..quiet(false)
+    };
+    let err = format!(
+        "{:#}",
+        train(
+            &tiny(1, &terrain, 2),
+            &run_dir("newdisc-none"),
+            &fresh_run,
+            &stop
+        )
+        .unwrap_err()
+    );
+    assert!(err.contains("--resume"), "{err}");
+    for d in [kept, bare, stage1] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// [`tiny`] without the experience: PPO alone, as stage 1.
+fn tiny_plain(iterations: usize, terrain: &Path) -> TrainConfig {
+    let mut cfg = tiny(iterations, terrain, 2);
+    cfg.experience = String::new();
+    cfg
+}
+
 /// The checkpoint's curriculum levels of the run in `dir`.
 fn recorded_levels(dir: &Path) -> Vec<u16> {
     let meta = read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap();
@@ -207,6 +285,63 @@ fn a_resume_on_another_terrain_starts_its_curriculum_afresh() {
     let meta = read_training_metadata(&dir.join(CHECKPOINT_FILE)).unwrap();
     assert_eq!(meta.iteration, 3);
     for d in [fresh, dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// The tiny curriculum of [`tiny_terrain`] with envs starting anywhere in levels 0..=1.
+fn tiny_terrain_from_level_1(name: &str) -> PathBuf {
+    let path = tiny_terrain(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(
+        &path,
+        format!("{text}[curriculum]\nmax_initial_level = 1\n"),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn a_finish_trains_as_a_resume_on_its_terrain_would() {
+    let main = tiny_terrain("finish-main");
+    let other = tiny_terrain_from_level_1("finish-other");
+    let stop = AtomicBool::new(false);
+    let finishing = |iterations: usize| {
+        let mut cfg = tiny(iterations, &main, 2);
+        cfg.finish = FinishConfig {
+            terrain: other.display().to_string(),
+            from_iteration: 2,
+        };
+        cfg
+    };
+    // One command: iterations 0 and 1 on `main`, 2 on `other`.
+    let one = run_dir("finish-one");
+    let outcome = train(&finishing(3), &one, &quiet(false), &stop).unwrap();
+    assert_eq!((outcome.iterations, outcome.policy_steps), (3, 3 * 8 * 8));
+    // Two: two iterations on `main`, then `--resume --set terrain=other`.
+    let two = run_dir("finish-two");
+    train(&tiny(2, &main, 2), &two, &quiet(false), &stop).unwrap();
+    train(&tiny(3, &other, 2), &two, &quiet(true), &stop).unwrap();
+    let same = |one: &Path, two: &Path| {
+        assert!(tensors(&one.join(CHECKPOINT_FILE)) == tensors(&two.join(CHECKPOINT_FILE)));
+        assert!(tensors(&one.join(AMP_STATE_FILE)) == tensors(&two.join(AMP_STATE_FILE)));
+        assert_eq!(untimed_metrics(one), untimed_metrics(two));
+        assert_eq!(recorded_levels(one), recorded_levels(two));
+    };
+    same(&one, &two);
+    // Resumed past the switch, both keep `other`'s levels.
+    train(&finishing(4), &one, &quiet(true), &stop).unwrap();
+    train(&tiny(4, &other, 2), &two, &quiet(true), &stop).unwrap();
+    same(&one, &two);
+    let (_, rows) = untimed_metrics(&one);
+    assert_eq!(rows.len(), 4);
+
+    // A finish whose preset would change the observation is refused at load.
+    let mut bad = finishing(3);
+    bad.finish.terrain = "terrains/stairs_eval.toml".into();
+    let err = bad.validate().unwrap_err();
+    assert_eq!(err.key, "finish.terrain", "{err}");
+    for d in [one, two] {
         std::fs::remove_dir_all(d).unwrap();
     }
 }

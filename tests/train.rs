@@ -36,6 +36,7 @@ fn quiet(resume: bool) -> RunOptions {
     RunOptions {
         resume,
         progress: false,
+        new_discriminator: false,
     }
 }
 

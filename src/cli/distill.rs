@@ -67,6 +67,7 @@ pub fn run(args: DistillArgs) -> anyhow::Result<ExitCode> {
     let opts = RunOptions {
         resume,
         progress: !args.quiet && job.is_root(),
+        new_discriminator: false,
     };
     let outcome = distill_as(job.comm.clone(), &cfg, &out_dir, &opts, stop)
         .with_context(|| format!("distilling with {}", config_path.display()))?;

@@ -30,6 +30,11 @@ pub struct TrainArgs {
     /// Continue the run in DIR from its checkpoint and config (plus any --set).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "out"])]
     pub resume: Option<PathBuf>,
+    /// With --resume: start the discriminator, its normalizer and its replay buffer afresh,
+    /// for a run folder without `amp_state.safetensors` (a shipped stage-2 policy); the
+    /// policy, critic, optimizer and normalizers still continue from the checkpoint.
+    #[arg(long, requires = "resume")]
+    pub new_discriminator: bool,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
@@ -61,6 +66,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     let opts = RunOptions {
         resume,
         progress: !args.quiet && job.is_root(),
+        new_discriminator: args.new_discriminator,
     };
     let outcome = train_as(job.comm.clone(), &cfg, &out_dir, &opts, stop)
         .with_context(|| format!("training with {}", config_path.display()))?;

@@ -301,10 +301,24 @@ impl Stage for AmpStage {
             .with_context(|| format!("writing {}", path.display()))
     }
 
+    fn restart(&mut self, env: &VecEnv) -> anyhow::Result<()> {
+        // The discriminator as `new` built it; the transition chain starts at the reset envs.
+        self.state.copy_from_slice(&env.buffers.amp_obs);
+        Ok(())
+    }
+
     fn resume(&mut self, dir: &Path, iteration: usize, env: &VecEnv) -> anyhow::Result<()> {
         // The envs were reset: the transition chain starts again from their new states.
         self.state.copy_from_slice(&env.buffers.amp_obs);
         let path = dir.join(AMP_STATE_FILE);
+        if !path.exists() {
+            anyhow::bail!(
+                "{}: not found, so the run's discriminator cannot be continued (a shipped policy \
+                 folder keeps none); continue with --new-discriminator to start the \
+                 discriminator, its normalizer and its replay buffer afresh",
+                path.display()
+            );
+        }
         let saved = load_amp_state(&path, &mut self.amp, &mut self.replay)?;
         if saved != iteration {
             anyhow::bail!(

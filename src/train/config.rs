@@ -2,6 +2,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use super::finish::FinishConfig;
 use crate::config::{InvalidValue, Validate, check};
 use crate::env::{EnvConfig, ObsLayout, ObsShape};
 use crate::rl::amp::AmpConfig;
@@ -50,6 +51,9 @@ pub struct TrainConfig {
     pub policy: ActorCriticConfig,
     /// The discriminator and its update schedule (read when `experience` is set).
     pub amp: AmpConfig,
+    /// The run's last iterations on another terrain preset (docs/learning.md, "Finishing on
+    /// another terrain"); by default none.
+    pub finish: FinishConfig,
 }
 
 impl Default for TrainConfig {
@@ -68,6 +72,7 @@ impl Default for TrainConfig {
             ppo: PpoConfig::default(),
             policy: ActorCriticConfig::default(),
             amp: AmpConfig::default(),
+            finish: FinishConfig::default(),
         }
     }
 }
@@ -85,6 +90,12 @@ impl TrainConfig {
         shipped_or_given(&self.experience)
     }
 
+    /// The terrain preset iteration `iteration` (counted from 0) trains on: `terrain`, or
+    /// `finish.terrain` from `finish.from_iteration` on.
+    pub fn terrain_at(&self, iteration: usize) -> &str {
+        self.finish.terrain_at(&self.terrain, iteration)
+    }
+
     /// The warm-start policy, when one is set (looked up like the terrain preset).
     pub fn init_from_path(&self) -> Option<PathBuf> {
         shipped_or_given(&self.init_from)
@@ -93,7 +104,7 @@ impl TrainConfig {
 
 /// `path` looked up as shipped files are; as given when found nowhere (for the error to name
 /// it); `None` when empty.
-fn shipped_or_given(path: &str) -> Option<PathBuf> {
+pub(super) fn shipped_or_given(path: &str) -> Option<PathBuf> {
     (!path.is_empty()).then(|| shipped_path(path).unwrap_or_else(|_| PathBuf::from(path)))
 }
 
@@ -143,14 +154,13 @@ impl Validate for TrainConfig {
         }
         let robot = RobotConfig::from_path(&robot_path)
             .map_err(|e| InvalidValue::new("robot", e.to_string()))?;
-        let scan = match self.terrain_path() {
-            Some(preset) => {
-                TerrainConfig::from_path(&preset)
-                    .map_err(|e| InvalidValue::new("terrain", e.to_string()))?
-                    .scan
-            }
-            None => ScanConfig::default(),
-        };
+        let terrain = self
+            .terrain_path()
+            .map(|preset| TerrainConfig::from_path(&preset))
+            .transpose()
+            .map_err(|e| InvalidValue::new("terrain", e.to_string()))?;
+        self.finish.validate_against(terrain.as_ref())?;
+        let scan = terrain.map_or_else(ScanConfig::default, |t| t.scan);
         let scan = HeightScan::new(&scan);
         let shape = ObsShape {
             robot: &robot,

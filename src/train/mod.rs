@@ -6,6 +6,7 @@ mod checkpoint;
 mod config;
 mod csv_record;
 pub mod distill;
+mod finish;
 mod iteration_row;
 mod layout_check;
 mod level_columns;
@@ -26,6 +27,7 @@ pub use checkpoint::{
 };
 pub use config::{MAX_THREADS, TrainConfig};
 pub use csv_record::{Record, RecordError, to_record};
+pub use finish::FinishConfig;
 pub use iteration_row::{IterationRow, RewardTerms};
 pub use layout_check::{check_collider, check_layouts};
 pub use level_columns::LevelColumns;

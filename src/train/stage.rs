@@ -41,6 +41,14 @@ pub trait Stage {
         Ok(())
     }
 
+    /// Instead of [`Stage::resume`], on `--resume --new-discriminator`: the stage keeps the
+    /// state it was built with; `env` has just been reset where the checkpoint left its envs.
+    fn restart(&mut self, _env: &VecEnv) -> anyhow::Result<()> {
+        anyhow::bail!(
+            "--new-discriminator: this run has no discriminator (its config sets no `experience`)"
+        )
+    }
+
     /// Reads back what [`Stage::save`] wrote for `iteration` (on `--resume`); `env` has just
     /// been reset where the checkpoint left its envs.
     fn resume(&mut self, _dir: &Path, _iteration: usize, _env: &VecEnv) -> anyhow::Result<()> {

@@ -16,6 +16,8 @@ use super::TrainConfig;
 use super::amp_stage::AmpStage;
 use super::bookkeeping::{Bookkeeping, CheckpointWriter};
 use super::checkpoint::{load_training_checkpoint, read_training_metadata};
+use super::config::shipped_or_given;
+use super::finish::FinishConfig;
 use super::iteration_row::IterationRow;
 use super::layout_check::{check_collider, check_layouts};
 use super::level_columns::LevelColumns;
@@ -63,6 +65,10 @@ pub struct RunOptions {
     pub resume: bool,
     /// Show a progress bar (on a terminal) or a line every few iterations (elsewhere).
     pub progress: bool,
+    /// With `resume`: the stage's own state (stage 2's discriminator, its normalizer and
+    /// replay buffer) starts afresh instead of being read back, for a checkpoint kept without
+    /// it (docs/learning.md, "A new discriminator").
+    pub new_discriminator: bool,
 }
 
 /// Trains `cfg` into `out_dir` until `cfg.iterations` or until `stop` becomes true.
@@ -89,6 +95,70 @@ pub fn train_as(
     // Configs loaded from files are checked at load; one built in code is checked here, before
     // the run folder exists.
     cfg.validate().context("the training config")?;
+    if opts.new_discriminator && !opts.resume {
+        anyhow::bail!("--new-discriminator continues a run: it needs --resume");
+    }
+    let start = if cfg.finish.is_set() && opts.resume {
+        read_training_metadata(&out_dir.join(CHECKPOINT_FILE))?.iteration
+    } else {
+        0
+    };
+    let switch = cfg.finish.from_iteration;
+    if !(cfg.finish.is_set() && start < switch && switch < cfg.iterations) {
+        let phase = Phase {
+            terrain: cfg.terrain_at(start),
+            end: cfg.iterations,
+        };
+        return train_phase(comm, cfg, &phase, out_dir, opts, stop);
+    }
+    // The finish (docs/learning.md, "Finishing on another terrain"): up to `switch` on
+    // `terrain`, then a resume of that checkpoint on `finish.terrain`, as two commands would.
+    let main = Phase {
+        terrain: &cfg.terrain,
+        end: switch,
+    };
+    let first = train_phase(Arc::clone(&comm), cfg, &main, out_dir, opts, stop)?;
+    if first.interrupted {
+        return Ok(first);
+    }
+    if comm.rank() == 0 {
+        eprintln!(
+            "iteration {switch}: the run finishes on {} (finish.terrain)",
+            cfg.finish.terrain
+        );
+    }
+    let finish = Phase {
+        terrain: &cfg.finish.terrain,
+        end: cfg.iterations,
+    };
+    let resume = RunOptions {
+        resume: true,
+        new_discriminator: false,
+        ..opts.clone()
+    };
+    let second = train_phase(comm, cfg, &finish, out_dir, &resume, stop)?;
+    Ok(TrainOutcome {
+        policy_steps: first.policy_steps + second.policy_steps,
+        wall_seconds: first.wall_seconds + second.wall_seconds,
+        ..second
+    })
+}
+
+/// The part of a run on one terrain preset: iterations up to `end` on `terrain`.
+struct Phase<'a> {
+    terrain: &'a str,
+    end: usize,
+}
+
+/// One [`Phase`] of `cfg` (the run's config, written to the run folder as it is).
+fn train_phase(
+    comm: Arc<dyn Comm>,
+    cfg: &TrainConfig,
+    phase: &Phase,
+    out_dir: &Path,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<TrainOutcome> {
     let ranks = Ranks::new(comm, cfg.env.num_envs, split_unit(cfg));
     check_split(cfg, &ranks)?;
     if ranks.is_root() {
@@ -101,12 +171,12 @@ pub fn train_as(
         .build()
         .context("starting the worker threads")?;
     pool.install(|| {
-        let env = build_env(cfg, ranks.shard())?;
+        let env = build_env(cfg, phase.terrain, ranks.shard())?;
         if cfg.experience.is_empty() {
-            run(cfg, out_dir, opts, stop, env, &ranks, &mut PlainPpo)
+            run(cfg, phase, out_dir, opts, stop, env, &ranks, &mut PlainPpo)
         } else {
             let mut stage = AmpStage::new(cfg, &env)?.with_ranks(&ranks);
-            run(cfg, out_dir, opts, stop, env, &ranks, &mut stage)
+            run(cfg, phase, out_dir, opts, stop, env, &ranks, &mut stage)
         }
     })
 }
@@ -171,8 +241,10 @@ fn iteration_rng(seed: u64, iteration: usize) -> ChaCha8Rng {
 }
 
 /// The loop of every stage: collect, update (PPO, then the stage's), bookkeeping.
+#[allow(clippy::too_many_arguments)]
 fn run(
     cfg: &TrainConfig,
+    phase: &Phase,
     out_dir: &Path,
     opts: &RunOptions,
     stop: &AtomicBool,
@@ -194,6 +266,7 @@ fn run(
     let start_iteration = if opts.resume {
         let iteration = resume_from_checkpoint(
             cfg,
+            phase.terrain,
             out_dir,
             &checkpoints.path,
             ranks,
@@ -201,7 +274,17 @@ fn run(
             &mut ac,
             &mut ppo,
         )?;
-        stage.resume(out_dir, iteration, &env)?;
+        if opts.new_discriminator {
+            stage.restart(&env)?;
+            if ranks.is_root() {
+                eprintln!(
+                    "the discriminator, its normalizer and its replay buffer start afresh \
+                     (--new-discriminator)"
+                );
+            }
+        } else {
+            stage.resume(out_dir, iteration, &env)?;
+        }
         iteration
     } else {
         if let Some(source) = cfg.init_from_path() {
@@ -239,7 +322,7 @@ fn run(
     let mut learner = Learner::new(&env, ranks.clone(), steps, tile);
 
     let mut state = RunState::new(start_iteration);
-    while state.iteration < cfg.iterations {
+    while state.iteration < phase.end {
         if ranks.any_stop(stop.load(Ordering::Relaxed)) {
             state.interrupted = true;
             break;
@@ -298,9 +381,13 @@ fn run(
     })
 }
 
-fn build_env(cfg: &TrainConfig, shard: std::ops::Range<usize>) -> anyhow::Result<VecEnv> {
+fn build_env(
+    cfg: &TrainConfig,
+    terrain: &str,
+    shard: std::ops::Range<usize>,
+) -> anyhow::Result<VecEnv> {
     let robot_path = robot_config_path(&cfg.robot);
-    let terrain = cfg.terrain_path();
+    let terrain = shipped_or_given(terrain);
     let mut env = VecEnv::new_shard(
         &robot_path,
         terrain.as_deref(),
@@ -318,8 +405,10 @@ fn build_env(cfg: &TrainConfig, shard: std::ops::Range<usize>) -> anyhow::Result
 /// Clears what a killed run left in `out_dir`, checks that the checkpoint fits this env and
 /// loads it into `ac` and `ppo`, puts the envs back at their curriculum levels; returns its
 /// iteration.
+#[allow(clippy::too_many_arguments)]
 fn resume_from_checkpoint(
     cfg: &TrainConfig,
+    terrain: &str,
     out_dir: &Path,
     checkpoint: &Path,
     ranks: &Ranks,
@@ -339,9 +428,9 @@ fn resume_from_checkpoint(
     check_layouts(checkpoint, &saved, &env.actor_layout, &env.critic_layout)?;
     check_collider(checkpoint, &saved, env.terrain_collider())?;
     let state = load_training_checkpoint(checkpoint, ac, ppo)?;
-    let previous = previous_terrain(out_dir);
+    let previous = previous_terrain(out_dir, state.iteration);
     match (&state.curriculum, env.curriculum_state()) {
-        (Some(_), Some(_)) if previous.as_ref().is_some_and(|p| *p != cfg.terrain) => {
+        (Some(_), Some(_)) if previous.as_ref().is_some_and(|p| p != terrain) => {
             if !root {
                 return Ok(state.iteration);
             }
@@ -351,7 +440,7 @@ fn resume_from_checkpoint(
                 "terrain changed from `{}` to `{}`: the curriculum levels start again from the \
                  new preset's initial levels",
                 previous.unwrap_or_default(),
-                cfg.terrain
+                terrain
             );
         }
         (Some(levels), Some(_)) => {
@@ -408,11 +497,27 @@ fn open_metrics(
     Ok(metrics)
 }
 
-/// The terrain preset of the config the run in `out_dir` last wrote, if it can be read.
-fn previous_terrain(out_dir: &Path) -> Option<String> {
+/// The terrain preset the checkpoint of iteration `iteration` of the run in `out_dir` trained
+/// its last iteration on, by the config the run last wrote, if it can be read.
+fn previous_terrain(out_dir: &Path, iteration: usize) -> Option<String> {
     let text = std::fs::read_to_string(out_dir.join(CONFIG_FILE)).ok()?;
     let table: toml::Table = text.parse().ok()?;
-    Some(table.get("terrain")?.as_str()?.to_owned())
+    let terrain = table.get("terrain")?.as_str()?;
+    let finish = table.get("finish").and_then(|f| {
+        let terrain = f.get("terrain")?.as_str()?;
+        let from = usize::try_from(f.get("from_iteration")?.as_integer()?).ok()?;
+        Some(FinishConfig {
+            terrain: terrain.to_owned(),
+            from_iteration: from,
+        })
+    });
+    let last = iteration.saturating_sub(1);
+    Some(
+        finish
+            .unwrap_or_default()
+            .terrain_at(terrain, last)
+            .to_owned(),
+    )
 }
 
 /// Writes a run's resolved config to `out_dir/config.toml`, atomically.

@@ -22,6 +22,7 @@ pub fn quiet(resume: bool) -> RunOptions {
     RunOptions {
         resume,
         progress: false,
+        new_discriminator: false,
     }
 }
 

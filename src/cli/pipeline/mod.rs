@@ -166,6 +166,7 @@ fn run_train(
     let opts = RunOptions {
         resume: resumed,
         progress: !quiet,
+        new_discriminator: false,
     };
     let o = train(&cfg, folder, &opts, stop_flag())
         .with_context(|| format!("training with {}", path.display()))?;
@@ -245,6 +246,7 @@ fn run_stage(
             let opts = RunOptions {
                 resume: resumed,
                 progress: !quiet,
+                new_discriminator: false,
             };
             let o = distill(&dc, folder, &opts, stop_flag())
                 .with_context(|| format!("distilling with {}", path.display()))?;
