@@ -503,14 +503,7 @@ fn previous_terrain(out_dir: &Path, iteration: usize) -> Option<String> {
     let text = std::fs::read_to_string(out_dir.join(CONFIG_FILE)).ok()?;
     let table: toml::Table = text.parse().ok()?;
     let terrain = table.get("terrain")?.as_str()?;
-    let finish = table.get("finish").and_then(|f| {
-        let terrain = f.get("terrain")?.as_str()?;
-        let from = usize::try_from(f.get("from_iteration")?.as_integer()?).ok()?;
-        Some(FinishConfig {
-            terrain: terrain.to_owned(),
-            from_iteration: from,
-        })
-    });
+    let finish: Option<FinishConfig> = table.get("finish").and_then(|f| f.clone().try_into().ok());
     let last = iteration.saturating_sub(1);
     Some(
         finish
