@@ -160,8 +160,22 @@ fn standing_still_never_climbs_the_stairs() {
         assert_eq!(c.successes, 0, "{c:?}");
         assert_eq!(c.trials, 1);
         if c.direction == Direction::Up {
-            // It stands on the platform until its time runs out.
+            // It stands on the platform until its time runs out: one stall of the whole trial.
             assert_eq!(c.timeouts, 1, "{c:?}");
+            assert_eq!(c.stalled_timeouts, 1, "{c:?}");
+        }
+    }
+    assert_eq!(r.trials.len(), 6);
+    let dt = env.policy_dt();
+    for (t, c) in r.trials.iter().zip(&r.cells) {
+        assert_eq!((t.direction, t.height_m, t.index), (c.direction, c.height_m, 0));
+        assert!((0.3..0.6).contains(&t.command_vx), "{t:?}");
+        assert!(t.progress < 0.05, "{t:?}");
+        if t.end == "timeout" {
+            // Settling moves the base by millimetres, so after the first sample no step
+            // gets it 5 cm farther.
+            assert!((t.time_s - c.time_limit_s).abs() < dt, "{t:?}");
+            assert!((t.longest_stall_s - (t.time_s - dt)).abs() < 1e-9, "{t:?}");
         }
     }
     assert!(r.gait.is_none());
@@ -237,6 +251,20 @@ fn eval_stairs_runs_a_checkpoint_end_to_end() {
     let (w, h) = png_size(&png);
     assert!(w > 100 && h > 100);
     assert!(dir.join("stairs.json").is_file());
+    // One row per trial under the header, in cell order.
+    let csv = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(csv.lines().next().unwrap(), gaitforge::eval::TRIALS_CSV_HEADER);
+    assert_eq!(rows.len(), 12);
+    for (k, row) in rows.iter().enumerate() {
+        let c = &cells[k / 2];
+        assert_eq!(row[0], c["direction"].as_str().unwrap());
+        assert_eq!(row[2], (k % 2).to_string());
+        assert!(["success", "fall", "timeout"].contains(&row[7]), "{row:?}");
+    }
+    for c in cells {
+        assert!(c["stalled_timeouts"].as_u64().unwrap() <= c["timeouts"].as_u64().unwrap());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -23,6 +23,8 @@ mod sim2sim;
 mod sine_figure;
 mod sine_tracking;
 mod stairs;
+mod stairs_trials;
+mod stall;
 mod student_policy;
 mod terrain_eval;
 mod trials;
@@ -60,6 +62,7 @@ pub use stairs::{
     Direction, Flight, StairTile, StairsCell, StairsDiagram, StairsError, StairsEvalConfig,
     StairsGait, StairsReport, StairsSuccess, eval_stairs, eval_stairs_filmed, stair_tiles,
 };
+pub use stairs_trials::{StairsTrial, TRIALS_CSV_HEADER, trials_csv};
 pub use student_policy::StudentActor;
 pub use terrain_eval::{
     TerrainCell, TerrainEvalConfig, TerrainEvalError, TerrainReport, eval_terrain,

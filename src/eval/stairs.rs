@@ -11,6 +11,8 @@ use super::clips::Clips;
 use super::gait::gait_metrics;
 use super::gait_eval::GaitTrace;
 use super::measure::contact_threshold;
+use super::stairs_trials::StairsTrial;
+use super::stall::longest_stall;
 use super::trials::{Goal, Trial, TrialEnd, TrialOutcome, run_trials_filmed};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
@@ -41,6 +43,10 @@ pub struct StairsEvalConfig {
     pub contact_threshold_n: f64,
     /// Contact flickers shorter than this many steps are ignored by the gait metrics.
     pub debounce_steps: usize,
+    /// A trial stalls while its farthest base x grows by no more than this, m.
+    pub stall_tolerance_m: f64,
+    /// A timeout whose longest stall lasted at least this long counts as stalled, s.
+    pub stall_s: f64,
 }
 
 impl Default for StairsEvalConfig {
@@ -56,6 +62,8 @@ impl Default for StairsEvalConfig {
             edge_margin: 0.05,
             contact_threshold_n: 0.0,
             debounce_steps: 2,
+            stall_tolerance_m: 0.05,
+            stall_s: 5.0,
         }
     }
 }
@@ -231,6 +239,10 @@ pub struct StairsCell {
     /// Mean over the trials of the farthest base x reached, as a fraction of the way from the
     /// start to the goal (0 to 1; 1 for a success).
     pub mean_progress: f64,
+    /// Timeouts that stood for at least `stall_s` without getting `stall_tolerance_m` farther
+    /// (the rest of the timeouts were still moving on, too slowly).
+    #[serde(default)]
+    pub stalled_timeouts: usize,
 }
 
 /// Success fractions per height, in `heights_m` order.
@@ -277,6 +289,9 @@ pub struct StairsReport {
     /// The trial the contact diagram shows.
     #[serde(skip)]
     pub diagram: Option<StairsDiagram>,
+    /// Every trial, in cell order (`trials.csv`; not in the JSON).
+    #[serde(skip)]
+    pub trials: Vec<StairsTrial>,
 }
 
 /// One climb up the highest stairs for the contact diagram: the first success, else the
@@ -385,8 +400,30 @@ pub fn eval_stairs_filmed(
     let outcomes = run_trials_filmed(env, policy, &trials, threshold, film)?;
     let per_cell: Vec<&[TrialOutcome]> = outcomes.chunks(cfg.trials.max(1)).collect();
     let mut report_cells = Vec::new();
+    let mut trial_rows = Vec::new();
     for (k, &(direction, tile, flight, time_limit_s)) in cells.iter().enumerate() {
         let o = per_cell.get(k).copied().unwrap_or(&[]);
+        let span = (flight.goal_x - flight.start_x).max(1e-9);
+        let progress_of =
+            |t: &TrialOutcome| ((farthest_x(t) - flight.start_x) / span).clamp(0.0, 1.0);
+        let stall_of = |t: &TrialOutcome| {
+            longest_stall(t.base.iter().map(|b| b[0]), cfg.stall_tolerance_m) as f64 * dt
+        };
+        for (j, t) in o.iter().enumerate() {
+            let started = &trials[k * cfg.trials + j];
+            trial_rows.push(StairsTrial {
+                direction,
+                height_m: tile.riser_m,
+                index: j,
+                start: [started.origin[0], started.origin[1]],
+                yaw: started.yaw,
+                command_vx: started.command[0],
+                end: t.end.name(),
+                time_s: t.steps as f64 * dt,
+                progress: progress_of(t),
+                longest_stall_s: stall_of(t),
+            });
+        }
         let count = |end| o.iter().filter(|t| t.end == end).count();
         let successes = count(TrialEnd::Success);
         let times: Vec<f64> = o
@@ -394,14 +431,11 @@ pub fn eval_stairs_filmed(
             .filter(|t| t.end == TrialEnd::Success)
             .map(|t| t.steps as f64 * dt)
             .collect();
-        let progress = o
+        let progress = o.iter().map(progress_of).sum::<f64>() / o.len().max(1) as f64;
+        let stalled_timeouts = o
             .iter()
-            .map(|t| {
-                let span = (flight.goal_x - flight.start_x).max(1e-9);
-                ((farthest_x(t) - flight.start_x) / span).clamp(0.0, 1.0)
-            })
-            .sum::<f64>()
-            / o.len().max(1) as f64;
+            .filter(|t| t.end == TrialEnd::Timeout && stall_of(t) >= cfg.stall_s - 1e-9)
+            .count();
         report_cells.push(StairsCell {
             direction,
             height_m: tile.riser_m,
@@ -415,6 +449,7 @@ pub fn eval_stairs_filmed(
             mean_success_time_s: (!times.is_empty())
                 .then(|| times.iter().sum::<f64>() / times.len() as f64),
             mean_progress: progress,
+            stalled_timeouts,
         });
     }
     let fractions = |d: Direction| -> Vec<f64> {
@@ -467,11 +502,7 @@ pub fn eval_stairs_filmed(
         let command = trials[top * cfg.trials + j].command;
         StairsDiagram {
             height_m: report_cells[top].height_m,
-            end: match t.end {
-                TrialEnd::Success => "success",
-                TrialEnd::Fall => "fall",
-                TrialEnd::Timeout => "timeout",
-            },
+            end: t.end.name(),
             trace: climb_trace(
                 t,
                 report_cells[top].flight.stairs_x,
@@ -499,6 +530,7 @@ pub fn eval_stairs_filmed(
         yaw_perturbation_rad: cfg.yaw_perturbation,
         contact_threshold_n: threshold,
         diagram,
+        trials: trial_rows,
     })
 }
 

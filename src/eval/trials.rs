@@ -54,6 +54,17 @@ pub enum TrialEnd {
     Timeout,
 }
 
+impl TrialEnd {
+    /// `success`, `fall` or `timeout`, as reports and CSV files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrialEnd::Success => "success",
+            TrialEnd::Fall => "fall",
+            TrialEnd::Timeout => "timeout",
+        }
+    }
+}
+
 /// What one trial did, one sample per policy step after the step (the falling step is not
 /// sampled: the env has already reset).
 #[derive(Debug, Clone, PartialEq)]

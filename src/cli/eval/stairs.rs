@@ -15,6 +15,7 @@ use crate::cli::args::{ClipArgs, JsonArg, PolicyArgs, ThreadsArg};
 use crate::cli::policy_source::PolicySource;
 use crate::eval::{
     ClipInfo, Direction, StairsEvalConfig, StairsReport, eval_stairs_filmed, gait_diagram_png,
+    trials_csv,
 };
 use crate::shipped_files::shipped_path;
 
@@ -39,7 +40,7 @@ pub struct StairsArgs {
         default_value = "terrains/stairs_eval.toml"
     )]
     pub terrain: PathBuf,
-    /// Folder for stairs_climb.png and stairs.json.
+    /// Folder for stairs_climb.png, stairs.json and trials.csv.
     #[arg(long, value_name = "DIR", default_value = "runs/eval_stairs")]
     pub out: PathBuf,
     /// Foot force above which a foot counts as in contact, N (0 = 2% of the robot's weight).
@@ -61,6 +62,7 @@ pub struct StairsOutcome {
     pub json: serde_json::Value,
     pub diagram_png: Option<PathBuf>,
     pub json_file: PathBuf,
+    pub trials_file: PathBuf,
 }
 
 pub fn execute(args: &StairsArgs, mut source: PolicySource) -> anyhow::Result<StairsOutcome> {
@@ -132,6 +134,9 @@ pub fn execute(args: &StairsArgs, mut source: PolicySource) -> anyhow::Result<St
             map.insert(k.into(), v);
         }
     }
+    let trials_file = args.out.join("trials.csv");
+    write_atomic(&trials_file, trials_csv(&report.trials).as_bytes())
+        .with_context(|| format!("writing {}", trials_file.display()))?;
     let json_file = args.out.join("stairs.json");
     write_atomic(
         &json_file,
@@ -143,6 +148,7 @@ pub fn execute(args: &StairsArgs, mut source: PolicySource) -> anyhow::Result<St
         json,
         diagram_png,
         json_file,
+        trials_file,
     })
 }
 
@@ -178,11 +184,13 @@ pub fn run(args: StairsArgs) -> anyhow::Result<ExitCode> {
         }
         for c in &r.cells {
             println!(
-                "  {:<4} {:>4.0} cm: {} falls, {} timeouts, time limit {:.1} s, x {:.2} -> {:.2} m",
+                "  {:<4} {:>4.0} cm: {} falls, {} timeouts ({} stalled), time limit {:.1} s, \
+                 x {:.2} -> {:.2} m",
                 c.direction.name(),
                 100.0 * c.height_m,
                 c.falls,
                 c.timeouts,
+                c.stalled_timeouts,
                 c.time_limit_s,
                 c.flight.start_x,
                 c.flight.goal_x
@@ -206,8 +214,17 @@ pub fn run(args: StairsArgs) -> anyhow::Result<ExitCode> {
             None => println!("  gait: no successful climb up"),
         }
         match &o.diagram_png {
-            Some(p) => println!("wrote {}, {}", p.display(), o.json_file.display()),
-            None => println!("wrote {}", o.json_file.display()),
+            Some(p) => println!(
+                "wrote {}, {}, {}",
+                p.display(),
+                o.json_file.display(),
+                o.trials_file.display()
+            ),
+            None => println!(
+                "wrote {}, {}",
+                o.json_file.display(),
+                o.trials_file.display()
+            ),
         }
     }
     println!("{}", serde_json::to_string(&o.json)?);
