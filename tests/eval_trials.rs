@@ -168,7 +168,10 @@ fn standing_still_never_climbs_the_stairs() {
     assert_eq!(r.trials.len(), 6);
     let dt = env.policy_dt();
     for (t, c) in r.trials.iter().zip(&r.cells) {
-        assert_eq!((t.direction, t.height_m, t.index), (c.direction, c.height_m, 0));
+        assert_eq!(
+            (t.direction, t.height_m, t.index),
+            (c.direction, c.height_m, 0)
+        );
         assert!((0.3..0.6).contains(&t.command_vx), "{t:?}");
         assert!(t.progress < 0.05, "{t:?}");
         if t.end == "timeout" {
@@ -253,8 +256,15 @@ fn eval_stairs_runs_a_checkpoint_end_to_end() {
     assert!(dir.join("stairs.json").is_file());
     // One row per trial under the header, in cell order.
     let csv = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(csv.lines().next().unwrap(), gaitforge::eval::TRIALS_CSV_HEADER);
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        gaitforge::eval::TRIALS_CSV_HEADER
+    );
     assert_eq!(rows.len(), 12);
     for (k, row) in rows.iter().enumerate() {
         let c = &cells[k / 2];
