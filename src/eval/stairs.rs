@@ -406,10 +406,11 @@ pub fn eval_stairs_filmed(
         let span = (flight.goal_x - flight.start_x).max(1e-9);
         let progress_of =
             |t: &TrialOutcome| ((farthest_x(t) - flight.start_x) / span).clamp(0.0, 1.0);
-        let stall_of = |t: &TrialOutcome| {
-            longest_stall(t.base.iter().map(|b| b[0]), cfg.stall_tolerance_m) as f64 * dt
-        };
-        for (j, t) in o.iter().enumerate() {
+        let stalls: Vec<f64> = o
+            .iter()
+            .map(|t| longest_stall(t.base.iter().map(|b| b[0]), cfg.stall_tolerance_m) as f64 * dt)
+            .collect();
+        for (j, (t, &stall)) in o.iter().zip(&stalls).enumerate() {
             let started = &trials[k * cfg.trials + j];
             trial_rows.push(StairsTrial {
                 direction,
@@ -421,7 +422,7 @@ pub fn eval_stairs_filmed(
                 end: t.end.name(),
                 time_s: t.steps as f64 * dt,
                 progress: progress_of(t),
-                longest_stall_s: stall_of(t),
+                longest_stall_s: stall,
             });
         }
         let count = |end| o.iter().filter(|t| t.end == end).count();
@@ -434,7 +435,8 @@ pub fn eval_stairs_filmed(
         let progress = o.iter().map(progress_of).sum::<f64>() / o.len().max(1) as f64;
         let stalled_timeouts = o
             .iter()
-            .filter(|t| t.end == TrialEnd::Timeout && stall_of(t) >= cfg.stall_s - 1e-9)
+            .zip(&stalls)
+            .filter(|(t, stall)| t.end == TrialEnd::Timeout && **stall >= cfg.stall_s - 1e-9)
             .count();
         report_cells.push(StairsCell {
             direction,
