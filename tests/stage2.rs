@@ -311,6 +311,7 @@ fn a_finish_trains_as_a_resume_on_its_terrain_would() {
         cfg.finish = FinishConfig {
             terrain: other.display().to_string(),
             from_iteration: 2,
+            ..FinishConfig::default()
         };
         cfg
     };
@@ -342,6 +343,79 @@ fn a_finish_trains_as_a_resume_on_its_terrain_would() {
     let err = bad.validate().unwrap_err();
     assert_eq!(err.key, "finish.terrain", "{err}");
     for d in [one, two] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn a_finish_with_a_new_discriminator_trains_as_the_two_commands_would() {
+    let main = tiny_terrain("finish-nd-main");
+    let other = tiny_terrain_from_level_1("finish-nd-other");
+    let stop = AtomicBool::new(false);
+    let finishing = |iterations: usize| {
+        let mut cfg = tiny(iterations, &main, 2);
+        cfg.finish = FinishConfig {
+            terrain: other.display().to_string(),
+            from_iteration: 2,
+            new_discriminator: true,
+            style: Some(0.25),
+        };
+        cfg
+    };
+    let one = run_dir("finish-nd-one");
+    train(&finishing(3), &one, &quiet(false), &stop).unwrap();
+    // The same as two iterations on `main`, then
+    // `--resume --new-discriminator --set terrain=other --set env.rewards.style=0.25`.
+    let two = run_dir("finish-nd-two");
+    train(&tiny(2, &main, 2), &two, &quiet(false), &stop).unwrap();
+    let mut second = tiny(3, &other, 2);
+    second.env.rewards.style = 0.25;
+    let restart = RunOptions {
+        new_discriminator: true,
+        ..quiet(true)
+    };
+    train(&second, &two, &restart, &stop).unwrap();
+    let same = |one: &Path, two: &Path| {
+        assert!(tensors(&one.join(CHECKPOINT_FILE)) == tensors(&two.join(CHECKPOINT_FILE)));
+        assert!(tensors(&one.join(AMP_STATE_FILE)) == tensors(&two.join(AMP_STATE_FILE)));
+        assert_eq!(untimed_metrics(one), untimed_metrics(two));
+    };
+    same(&one, &two);
+    // A new discriminator is not the run's own: without it the finish trains otherwise.
+    let kept = run_dir("finish-nd-kept");
+    let mut own = finishing(3);
+    own.finish.new_discriminator = false;
+    train(&own, &kept, &quiet(false), &stop).unwrap();
+    assert!(tensors(&kept.join(AMP_STATE_FILE)) != tensors(&one.join(AMP_STATE_FILE)));
+    // Resumed past the switch, the finish's style scale still holds and the discriminator
+    // carries over, as a plain resume of the two-command run does.
+    train(&finishing(4), &one, &quiet(true), &stop).unwrap();
+    train(
+        &{
+            let mut c = tiny(4, &other, 2);
+            c.env.rewards.style = 0.25;
+            c
+        },
+        &two,
+        &quiet(true),
+        &stop,
+    )
+    .unwrap();
+    same(&one, &two);
+    // The run folder keeps the config as given, finish included.
+    let written = std::fs::read_to_string(one.join("config.toml")).unwrap();
+    assert!(written.contains("new_discriminator = true"), "{written}");
+    assert!(written.contains("style = 0.25"), "{written}");
+
+    // A new discriminator needs one.
+    let mut plain = finishing(3);
+    plain.experience.clear();
+    let err = plain.validate().unwrap_err();
+    assert_eq!(err.key, "finish.new_discriminator", "{err}");
+    let mut negative = finishing(3);
+    negative.finish.style = Some(-1.0);
+    assert_eq!(negative.validate().unwrap_err().key, "finish.style");
+    for d in [one, two, kept] {
         std::fs::remove_dir_all(d).unwrap();
     }
 }

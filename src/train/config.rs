@@ -96,6 +96,16 @@ impl TrainConfig {
         self.finish.terrain_at(&self.terrain, iteration)
     }
 
+    /// The config of the iterations on `finish.terrain`: `finish.style`, when set, in
+    /// `env.rewards.style`.
+    pub fn at_finish(&self) -> TrainConfig {
+        let mut cfg = self.clone();
+        if let Some(style) = self.finish.style {
+            cfg.env.rewards.style = style;
+        }
+        cfg
+    }
+
     /// The warm-start policy, when one is set (looked up like the terrain preset).
     pub fn init_from_path(&self) -> Option<PathBuf> {
         shipped_or_given(&self.init_from)
@@ -160,6 +170,12 @@ impl Validate for TrainConfig {
             .transpose()
             .map_err(|e| InvalidValue::new("terrain", e.to_string()))?;
         self.finish.validate_against(terrain.as_ref())?;
+        if self.finish.is_set() && self.finish.new_discriminator && self.experience.is_empty() {
+            return Err(InvalidValue::new(
+                "finish.new_discriminator",
+                "this run has no discriminator (its config sets no `experience`)",
+            ));
+        }
         let scan = terrain.map_or_else(ScanConfig::default, |t| t.scan);
         let scan = HeightScan::new(&scan);
         let shape = ObsShape {

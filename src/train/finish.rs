@@ -1,13 +1,14 @@
 //! A run's last iterations on another terrain preset, in the same command (docs/learning.md,
 //! "Finishing on another terrain"): the run trains on `terrain` up to `finish.from_iteration`,
-//! then continues exactly as `--resume --set terrain=<finish.terrain>` would.
+//! then continues exactly as `--resume --set terrain=<finish.terrain>` would (with
+//! `--new-discriminator` and `--set env.rewards.style=<finish.style>` where those are set).
 
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use super::config::shipped_or_given;
-use crate::config::InvalidValue;
+use crate::config::{InvalidValue, check};
 use crate::terrain::{TerrainConfig, TerrainType};
 
 /// `[finish]`: the preset the run ends on, and from which iteration.
@@ -24,6 +25,16 @@ pub struct FinishConfig {
     /// `finish.terrain`). A run of no more iterations
     /// than this never reaches it (a short test run of a config stays on `terrain`).
     pub from_iteration: usize,
+    /// Start the discriminator, its normalizer and its replay buffer afresh at
+    /// `from_iteration`, as `--resume --new-discriminator` would (docs/learning.md, "A new
+    /// discriminator"); needs `experience`. Default false: the run's own discriminator carries
+    /// over.
+    pub new_discriminator: bool,
+    /// The style reward's scale (`env.rewards.style`) from `from_iteration` on; absent = the
+    /// run's `env.rewards.style`. A new discriminator's reward is unsaturated, so it is usually
+    /// weighed down here (docs/learning.md, "A new discriminator"). At least 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub style: Option<f64>,
 }
 
 impl FinishConfig {
@@ -51,6 +62,9 @@ impl FinishConfig {
     pub fn validate_against(&self, main: Option<&TerrainConfig>) -> Result<(), InvalidValue> {
         if !self.is_set() {
             return Ok(());
+        }
+        if let Some(style) = self.style {
+            check::non_negative("finish.style", style)?;
         }
         if self.from_iteration == 0 {
             return Err(InvalidValue::new(
@@ -115,6 +129,7 @@ mod tests {
         FinishConfig {
             terrain: terrain.into(),
             from_iteration,
+            ..FinishConfig::default()
         }
     }
 

@@ -105,17 +105,25 @@ pub fn train_as(
     };
     let switch = cfg.finish.from_iteration;
     if !(cfg.finish.is_set() && start < switch && switch < cfg.iterations) {
+        let finishing = cfg.finish.is_set() && start >= switch;
         let phase = Phase {
             terrain: cfg.terrain_at(start),
             end: cfg.iterations,
+            config_file: cfg,
         };
-        return train_phase(comm, cfg, &phase, out_dir, opts, stop);
+        let cfg = if finishing {
+            cfg.at_finish()
+        } else {
+            cfg.clone()
+        };
+        return train_phase(comm, &cfg, &phase, out_dir, opts, stop);
     }
     // The finish (docs/learning.md, "Finishing on another terrain"): up to `switch` on
     // `terrain`, then a resume of that checkpoint on `finish.terrain`, as two commands would.
     let main = Phase {
         terrain: &cfg.terrain,
         end: switch,
+        config_file: cfg,
     };
     let first = train_phase(Arc::clone(&comm), cfg, &main, out_dir, opts, stop)?;
     if first.interrupted {
@@ -130,13 +138,14 @@ pub fn train_as(
     let finish = Phase {
         terrain: &cfg.finish.terrain,
         end: cfg.iterations,
+        config_file: cfg,
     };
     let resume = RunOptions {
         resume: true,
-        new_discriminator: false,
+        new_discriminator: cfg.finish.new_discriminator,
         ..opts.clone()
     };
-    let second = train_phase(comm, cfg, &finish, out_dir, &resume, stop)?;
+    let second = train_phase(comm, &cfg.at_finish(), &finish, out_dir, &resume, stop)?;
     Ok(TrainOutcome {
         policy_steps: first.policy_steps + second.policy_steps,
         wall_seconds: first.wall_seconds + second.wall_seconds,
@@ -148,9 +157,12 @@ pub fn train_as(
 struct Phase<'a> {
     terrain: &'a str,
     end: usize,
+    /// The run's config as given, written to the run folder (the phase may train with
+    /// [`TrainConfig::at_finish`] of it).
+    config_file: &'a TrainConfig,
 }
 
-/// One [`Phase`] of `cfg` (the run's config, written to the run folder as it is).
+/// One [`Phase`] trained with `cfg`.
 fn train_phase(
     comm: Arc<dyn Comm>,
     cfg: &TrainConfig,
@@ -296,7 +308,7 @@ fn run(
         0
     };
     let mut books = if ranks.is_root() {
-        write_config(cfg, out_dir)?;
+        write_config(phase.config_file, out_dir)?;
         let names = env.reward_term_names();
         let logged: Vec<_> = env
             .logged_reward_terms()
