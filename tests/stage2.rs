@@ -301,20 +301,24 @@ fn tiny_terrain_from_level_1(name: &str) -> PathBuf {
     path
 }
 
+/// [`tiny`] on `main` (2 threads) that finishes on `other` from iteration 2, with `finish`'s
+/// other keys.
+fn finishing_on(iterations: usize, main: &Path, other: &Path, finish: FinishConfig) -> TrainConfig {
+    let mut cfg = tiny(iterations, main, 2);
+    cfg.finish = FinishConfig {
+        terrain: other.display().to_string(),
+        from_iteration: 2,
+        ..finish
+    };
+    cfg
+}
+
 #[test]
 fn a_finish_trains_as_a_resume_on_its_terrain_would() {
     let main = tiny_terrain("finish-main");
     let other = tiny_terrain_from_level_1("finish-other");
     let stop = AtomicBool::new(false);
-    let finishing = |iterations: usize| {
-        let mut cfg = tiny(iterations, &main, 2);
-        cfg.finish = FinishConfig {
-            terrain: other.display().to_string(),
-            from_iteration: 2,
-            ..FinishConfig::default()
-        };
-        cfg
-    };
+    let finishing = |iterations| finishing_on(iterations, &main, &other, FinishConfig::default());
     // One command: iterations 0 and 1 on `main`, 2 on `other`.
     let one = run_dir("finish-one");
     let outcome = train(&finishing(3), &one, &quiet(false), &stop).unwrap();
@@ -352,16 +356,12 @@ fn a_finish_with_a_new_discriminator_trains_as_the_two_commands_would() {
     let main = tiny_terrain("finish-nd-main");
     let other = tiny_terrain_from_level_1("finish-nd-other");
     let stop = AtomicBool::new(false);
-    let finishing = |iterations: usize| {
-        let mut cfg = tiny(iterations, &main, 2);
-        cfg.finish = FinishConfig {
-            terrain: other.display().to_string(),
-            from_iteration: 2,
-            new_discriminator: true,
-            style: Some(0.25),
-        };
-        cfg
+    let restarting = FinishConfig {
+        new_discriminator: true,
+        style: Some(0.25),
+        ..FinishConfig::default()
     };
+    let finishing = |iterations| finishing_on(iterations, &main, &other, restarting.clone());
     let one = run_dir("finish-nd-one");
     train(&finishing(3), &one, &quiet(false), &stop).unwrap();
     // The same as two iterations on `main`, then
@@ -390,17 +390,8 @@ fn a_finish_with_a_new_discriminator_trains_as_the_two_commands_would() {
     // Resumed past the switch, the finish's style scale still holds and the discriminator
     // carries over, as a plain resume of the two-command run does.
     train(&finishing(4), &one, &quiet(true), &stop).unwrap();
-    train(
-        &{
-            let mut c = tiny(4, &other, 2);
-            c.env.rewards.style = 0.25;
-            c
-        },
-        &two,
-        &quiet(true),
-        &stop,
-    )
-    .unwrap();
+    second.iterations = 4;
+    train(&second, &two, &quiet(true), &stop).unwrap();
     same(&one, &two);
     // The run folder keeps the config as given, finish included.
     let written = std::fs::read_to_string(one.join("config.toml")).unwrap();
