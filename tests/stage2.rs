@@ -381,6 +381,12 @@ fn a_finish_with_a_new_discriminator_trains_as_the_two_commands_would() {
         assert_eq!(untimed_metrics(one), untimed_metrics(two));
     };
     same(&one, &two);
+    // Stopped at the switch (a run of `from_iteration` iterations), a resume starts the finish
+    // as the uninterrupted run did.
+    let stopped = run_dir("finish-nd-stopped");
+    train(&finishing(2), &stopped, &quiet(false), &stop).unwrap();
+    train(&finishing(3), &stopped, &quiet(true), &stop).unwrap();
+    same(&one, &stopped);
     // A new discriminator is not the run's own: without it the finish trains otherwise.
     let kept = run_dir("finish-nd-kept");
     let mut own = finishing(3);
@@ -406,7 +412,7 @@ fn a_finish_with_a_new_discriminator_trains_as_the_two_commands_would() {
     let mut negative = finishing(3);
     negative.finish.style = Some(-1.0);
     assert_eq!(negative.validate().unwrap_err().key, "finish.style");
-    for d in [one, two, kept] {
+    for d in [one, two, kept, stopped] {
         std::fs::remove_dir_all(d).unwrap();
     }
 }

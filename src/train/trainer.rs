@@ -116,7 +116,14 @@ pub fn train_as(
         } else {
             cfg.clone()
         };
-        return train_phase(comm, &cfg, &phase, out_dir, opts, stop);
+        // A run stopped at the switch has trained no finishing iteration yet: the finish
+        // starts here as it would have in the stopped run.
+        let opts = RunOptions {
+            new_discriminator: opts.new_discriminator
+                || (finishing && start == switch && cfg.finish.new_discriminator),
+            ..opts.clone()
+        };
+        return train_phase(comm, &cfg, &phase, out_dir, &opts, stop);
     }
     // The finish (docs/learning.md, "Finishing on another terrain"): up to `switch` on
     // `terrain`, then a resume of that checkpoint on `finish.terrain`, as two commands would.
