@@ -169,12 +169,16 @@ impl Validate for TrainConfig {
             .map(|preset| TerrainConfig::from_path(&preset))
             .transpose()
             .map_err(|e| InvalidValue::new("terrain", e.to_string()))?;
-        self.finish.validate_against(terrain.as_ref())?;
-        if self.finish.is_set() && self.finish.new_discriminator && self.experience.is_empty() {
-            return Err(InvalidValue::new(
-                "finish.new_discriminator",
-                "this run has no discriminator (its config sets no `experience`)",
-            ));
+        // A run that never reaches its finish (a short run of a config, as tests make) does
+        // not read it.
+        if self.finish.from_iteration < self.iterations {
+            self.finish.validate_against(terrain.as_ref())?;
+            if self.finish.is_set() && self.finish.new_discriminator && self.experience.is_empty() {
+                return Err(InvalidValue::new(
+                    "finish.new_discriminator",
+                    "this run has no discriminator (its config sets no `experience`)",
+                ));
+            }
         }
         let scan = terrain.map_or_else(ScanConfig::default, |t| t.scan);
         let scan = HeightScan::new(&scan);
