@@ -48,9 +48,14 @@ impl FinishConfig {
         shipped_or_given(&self.terrain)
     }
 
+    /// Whether iteration `iteration` (counted from 0) trains on the finishing preset.
+    pub fn reached_at(&self, iteration: usize) -> bool {
+        self.is_set() && iteration >= self.from_iteration
+    }
+
     /// The preset iteration `iteration` (counted from 0) trains on: `main` before the switch.
     pub fn terrain_at<'a>(&'a self, main: &'a str, iteration: usize) -> &'a str {
-        if self.is_set() && iteration >= self.from_iteration {
+        if self.reached_at(iteration) {
             &self.terrain
         } else {
             main

@@ -105,7 +105,7 @@ pub fn train_as(
     };
     let switch = cfg.finish.from_iteration;
     if !(cfg.finish.is_set() && start < switch && switch < cfg.iterations) {
-        let finishing = cfg.finish.is_set() && start >= switch;
+        let finishing = cfg.finish.reached_at(start);
         let phase = Phase {
             terrain: cfg.terrain_at(start),
             end: cfg.iterations,
