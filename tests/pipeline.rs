@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use gaitforge::cli::pipeline::{PipelineSummary, STAGE_FILE, STAGES, SUMMARY_FILE};
+use gaitforge::cli::pipeline::{
+    PARTS_FILE, PipelineSummary, STAGE_FILE, STAGES, SUMMARY_FILE, add_stopped_part, earlier_parts,
+};
 
 /// A pipeline config whose stages each take seconds: the shipped configs shrunk by `set`.
 fn tiny_pipeline(dir: &Path) -> PathBuf {
@@ -129,6 +131,11 @@ fn a_killed_pipeline_continues_where_it_stopped() {
     assert_eq!(statuses.len(), STAGES.len());
     assert_eq!(statuses[0], "skipped");
     assert!(summary.total_wall_s > 0.0);
+    // Each stage ran in one part here, and its wall-clock is the sum of its parts.
+    for s in &summary.stages {
+        assert_eq!(s.record.parts_s.len(), 1, "{}", s.stage);
+        assert_eq!(s.record.wall_s, s.record.parts_s.iter().sum::<f64>());
+    }
     // The last line is the summary as JSON.
     let stdout = String::from_utf8_lossy(&o.stdout);
     let last: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
@@ -143,6 +150,21 @@ fn a_killed_pipeline_continues_where_it_stopped() {
         STAGES.len(),
         "{stderr}"
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_stage_stopped_twice_keeps_the_seconds_of_both_parts() {
+    let dir = common::temp("pipeline_parts");
+    std::fs::create_dir_all(&dir).unwrap();
+    assert!(earlier_parts(&dir).unwrap().is_empty());
+    assert_eq!(add_stopped_part(&dir, 12.5).unwrap(), vec![12.5]);
+    assert_eq!(add_stopped_part(&dir, 3.0).unwrap(), vec![12.5, 3.0]);
+    assert_eq!(earlier_parts(&dir).unwrap(), vec![12.5, 3.0]);
+    // A damaged parts file is named, with what to do about it.
+    std::fs::write(dir.join(PARTS_FILE), "[12.5,").unwrap();
+    let e = format!("{:#}", earlier_parts(&dir).unwrap_err());
+    assert!(e.contains(PARTS_FILE) && e.contains("delete it"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

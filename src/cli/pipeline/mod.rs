@@ -32,6 +32,8 @@ use crate::train::{CHECKPOINT_FILE, CONFIG_FILE, RunOptions, TrainConfig, train}
 pub const STAGE_FILE: &str = "stage.json";
 /// The pipeline's summary in DIR.
 pub const SUMMARY_FILE: &str = "pipeline.json";
+/// The seconds of a stage's invocations that were stopped before it finished, in its folder.
+pub const PARTS_FILE: &str = "stage_parts.json";
 
 #[derive(Debug, Args)]
 pub struct PipelineArgs {
@@ -53,9 +55,13 @@ pub struct PipelineArgs {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageRecord {
     pub stage: String,
-    /// Seconds of the invocation that finished the stage.
+    /// Seconds the stage took: the sum of `parts_s`.
     pub wall_s: f64,
-    /// Whether that invocation continued an interrupted run.
+    /// Seconds of each invocation that worked on the stage, in order; the last finished it.
+    /// Empty in a record written before parts were kept (then `wall_s` is the last one's).
+    #[serde(default)]
+    pub parts_s: Vec<f64>,
+    /// Whether the finishing invocation continued an interrupted run.
     pub resumed: bool,
     /// The stage's own headline figures.
     pub result: serde_json::Value,
@@ -103,6 +109,32 @@ enum Ran {
 fn read_record(folder: &Path) -> Option<StageRecord> {
     let text = std::fs::read_to_string(folder.join(STAGE_FILE)).ok()?;
     serde_json::from_str(&text).ok()
+}
+
+/// The seconds of the stage's earlier, stopped invocations (none when it has no parts file).
+pub fn earlier_parts(folder: &Path) -> anyhow::Result<Vec<f64>> {
+    let file = folder.join(PARTS_FILE);
+    match std::fs::read_to_string(&file) {
+        Ok(text) => serde_json::from_str(&text).with_context(|| {
+            format!(
+                "reading {} (a list of seconds; delete it to forget the earlier parts)",
+                file.display()
+            )
+        }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(e).with_context(|| format!("reading {}", file.display())),
+    }
+}
+
+/// Adds the seconds of an invocation that stopped before the stage finished to its parts file;
+/// returns all parts so far. A stage folder that was cleared (a fresh start) has none.
+pub fn add_stopped_part(folder: &Path, seconds: f64) -> anyhow::Result<Vec<f64>> {
+    let mut parts = earlier_parts(folder)?;
+    parts.push(seconds);
+    let file = folder.join(PARTS_FILE);
+    write_atomic(&file, (serde_json::to_string(&parts)? + "\n").as_bytes())
+        .with_context(|| format!("writing {}", file.display()))?;
+    Ok(parts)
 }
 
 /// Loads the pipeline config of `args`, naming the file in errors.
@@ -340,16 +372,23 @@ pub fn execute(args: &PipelineArgs) -> anyhow::Result<Option<PipelineSummary>> {
             .with_context(|| format!("pipeline stage {name} ({})", folder.display()))?
         {
             Ran::Stopped => {
+                let parts = add_stopped_part(&folder, started.elapsed().as_secs_f64())?;
                 eprintln!(
-                    "pipeline: stopped in {name}; its checkpoint is written, the same command \
-                     continues"
+                    "pipeline: stopped in {name} after {:.0} s in {} part(s); its checkpoint is \
+                     written, the same command continues",
+                    parts.iter().sum::<f64>(),
+                    parts.len()
                 );
                 return Ok(None);
             }
             Ran::Done { resumed, result } => {
+                // A stage that started afresh cleared its folder, parts file included.
+                let mut parts_s = earlier_parts(&folder)?;
+                parts_s.push(started.elapsed().as_secs_f64());
                 let record = StageRecord {
                     stage: name.into(),
-                    wall_s: started.elapsed().as_secs_f64(),
+                    wall_s: parts_s.iter().sum(),
+                    parts_s,
                     resumed,
                     result,
                 };
@@ -359,7 +398,11 @@ pub fn execute(args: &PipelineArgs) -> anyhow::Result<Option<PipelineSummary>> {
                     (serde_json::to_string_pretty(&record)? + "\n").as_bytes(),
                 )
                 .with_context(|| format!("writing {}", file.display()))?;
-                eprintln!("pipeline: {name} done in {:.0} s", record.wall_s);
+                eprintln!(
+                    "pipeline: {name} done in {:.0} s ({} part(s))",
+                    record.wall_s,
+                    record.parts_s.len()
+                );
                 stages.push(StageStatus {
                     stage: name.into(),
                     folder: folder.display().to_string(),
