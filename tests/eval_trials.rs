@@ -163,6 +163,16 @@ fn standing_still_never_climbs_the_stairs() {
             // It stands on the platform until its time runs out: one stall of the whole trial.
             assert_eq!(c.timeouts, 1, "{c:?}");
             assert_eq!(c.stalled_timeouts, 1, "{c:?}");
+            // It never reaches the first riser, so nothing of its feet is measured there.
+            assert!(c.feet.is_none(), "{c:?}");
+        } else {
+            // A down trial starts on the stairs' top landing, so the whole trial counts: a robot
+            // standing on flat ground has every foot down (but in the first steps, while it
+            // settles from the reset's 1 cm lift) and none pushes into a face.
+            let f = c.feet.as_ref().expect("a down trial starts on the stairs");
+            assert_eq!(f.duty.len(), 6);
+            assert!(f.duty.iter().all(|&d| d > 0.95 && d <= 1.0), "{f:?}");
+            assert_eq!(f.face_push, vec![0.0; 6], "{f:?}");
         }
     }
     assert_eq!(r.trials.len(), 6);

@@ -23,7 +23,7 @@ pub use env_slot::{EpisodeEnd, EpisodeSummary, env_rng};
 pub use gait::{GaitClock, desired_contact};
 pub use observation::{BlockSpan, ObsBlock, ObsInput, ObsLayout, ObsShape, ObsWriter};
 pub use randomization::{GainDraw, ModelVariant, build_model_pool, ground_geoms};
-pub use rewards::{REWARD_TERMS, RewardInput, RewardTerm};
+pub use rewards::{REWARD_TERMS, RewardInput, RewardTerm, pushes_into_a_face};
 pub use robot_state::RobotState;
 pub use solver_config::{ConeChoice, SolverConfig};
 pub use vec_env::{EnvBuffers, EnvCounters, EnvError, VecEnv};

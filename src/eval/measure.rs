@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use crate::env::RobotState;
+use crate::env::{RobotState, pushes_into_a_face};
 use crate::math::quat_from_wxyz;
 
 /// Measured (vx, vy) in the yaw frame, m/s, and the yaw rate about world z, rad/s.
@@ -20,6 +20,16 @@ pub fn foot_contacts(s: &RobotState, threshold: f64) -> Vec<bool> {
     s.foot_force
         .iter()
         .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() > threshold)
+        .collect()
+}
+
+/// Whether each foot pushes into a steep face such as a stair riser: its ground force above
+/// `threshold` N with a horizontal part above `ratio` times the vertical one (the criterion of
+/// the `feet_stumble` reward term, docs/rewards.md).
+pub fn foot_stumbles(s: &RobotState, threshold: f64, ratio: f64) -> Vec<bool> {
+    s.foot_force
+        .iter()
+        .map(|f| pushes_into_a_face(f, ratio, threshold))
         .collect()
 }
 

@@ -243,6 +243,46 @@ pub struct StairsCell {
     /// (the rest of the timeouts were still moving on, too slowly).
     #[serde(default)]
     pub stalled_timeouts: usize,
+    /// What the feet did on the stairs, pooled over every trial of the cell, failures included
+    /// (`null` when no trial reached the first riser).
+    #[serde(default)]
+    pub feet: Option<StairFeet>,
+}
+
+/// Per foot, in the report's `feet` order, over the samples with the base past the first
+/// riser: the fraction in contact and the fraction pushing into a riser
+/// ([`FACE_PUSH_RATIO`](super::trials::FACE_PUSH_RATIO)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StairFeet {
+    /// Time pooled, s.
+    pub measured_s: f64,
+    pub duty: Vec<f64>,
+    pub face_push: Vec<f64>,
+}
+
+/// The cell's [`StairFeet`]: every trial from its first sample with the base at or past
+/// `stairs_x` ([`on_stairs_from`]) to its end.
+fn stair_feet(outcomes: &[TrialOutcome], stairs_x: f64, dt: f64) -> Option<StairFeet> {
+    let feet = outcomes.first()?.contact.len();
+    let mut samples = 0usize;
+    let mut contact = vec![0usize; feet];
+    let mut push = vec![0usize; feet];
+    for t in outcomes {
+        let k0 = first_on_stairs(t, stairs_x);
+        samples += t.base.len() - k0;
+        for f in 0..feet {
+            contact[f] += t.contact[f][k0..].iter().filter(|&&c| c).count();
+            push[f] += t.face_push[f][k0..].iter().filter(|&&c| c).count();
+        }
+    }
+    (samples > 0).then(|| {
+        let share = |n: &[usize]| n.iter().map(|&k| k as f64 / samples as f64).collect();
+        StairFeet {
+            measured_s: samples as f64 * dt,
+            duty: share(&contact),
+            face_push: share(&push),
+        }
+    })
 }
 
 /// Success fractions per height, in `heights_m` order.
@@ -452,6 +492,7 @@ pub fn eval_stairs_filmed(
                 .then(|| times.iter().sum::<f64>() / times.len() as f64),
             mean_progress: progress,
             stalled_timeouts,
+            feet: stair_feet(o, on_stairs_from(direction, &flight), dt),
         });
     }
     let fractions = |d: Direction| -> Vec<f64> {
@@ -474,7 +515,7 @@ pub fn eval_stairs_filmed(
         let windows: Vec<Vec<Vec<bool>>> = per_cell[k]
             .iter()
             .filter(|t| t.end == TrialEnd::Success)
-            .map(|t| on_stairs(t, stairs_x).0)
+            .map(|t| on_stairs(t, stairs_x))
             .collect();
         let m = gait_metrics(&windows, &groups, cfg.debounce_steps);
         let samples: usize = windows.iter().map(|w| w.first().map_or(0, Vec::len)).sum();
@@ -544,15 +585,28 @@ fn farthest_x(t: &TrialOutcome) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The contact samples from the first with the base at or past `stairs_x` to the end, and
-/// that first sample's index.
-fn on_stairs(t: &TrialOutcome, stairs_x: f64) -> (Vec<Vec<bool>>, usize) {
-    let k0 = t
-        .base
+/// The base x from which a trial of `direction` counts as on the stairs: the first riser up, or
+/// (a down trial starts on the stairs' top landing, its start x varying with its yaw) anywhere.
+fn on_stairs_from(direction: Direction, flight: &Flight) -> f64 {
+    match direction {
+        Direction::Up => flight.stairs_x,
+        Direction::Down => f64::NEG_INFINITY,
+    }
+}
+
+/// The index of the first sample with the base at or past `stairs_x` (the sample count when
+/// none is).
+fn first_on_stairs(t: &TrialOutcome, stairs_x: f64) -> usize {
+    t.base
         .iter()
         .position(|b| b[0] >= stairs_x)
-        .unwrap_or(t.base.len());
-    (t.contact.iter().map(|c| c[k0..].to_vec()).collect(), k0)
+        .unwrap_or(t.base.len())
+}
+
+/// The contact samples from the first with the base at or past `stairs_x` to the end.
+fn on_stairs(t: &TrialOutcome, stairs_x: f64) -> Vec<Vec<bool>> {
+    let k0 = first_on_stairs(t, stairs_x);
+    t.contact.iter().map(|c| c[k0..].to_vec()).collect()
 }
 
 /// One trial as a gait trace: a single segment whose walk to the first riser is shaded as
@@ -566,7 +620,7 @@ fn climb_trace(
 ) -> GaitTrace {
     let len = t.base.len();
     // A robot that never got onto the stairs: the whole walk is shown as measured.
-    let k0 = match on_stairs(t, stairs_x).1 {
+    let k0 = match first_on_stairs(t, stairs_x) {
         k if k < len => k,
         _ => 0,
     };

@@ -7,7 +7,7 @@ use super::clips::{ClipId, Clips};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 
-use super::measure::foot_contacts;
+use super::measure::{foot_contacts, foot_stumbles};
 
 /// Where a trial succeeds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,7 +76,16 @@ pub struct TrialOutcome {
     pub contact: Vec<Vec<bool>>,
     /// Base position, world, per sample.
     pub base: Vec<[f64; 3]>,
+    /// `[feet][samples]`: the foot pushes into a riser or another steep face (its contact force
+    /// more than [`FACE_PUSH_RATIO`] times as horizontal as vertical).
+    pub face_push: Vec<Vec<bool>>,
 }
+
+/// A foot in contact whose horizontal force exceeds this many times its vertical one pushes
+/// into a steep face: on flat ground the friction cone keeps the ratio at most the friction
+/// coefficient (1 in the evaluation), while the face of a 0.10 m riser on a 0.025 m grid rises
+/// at 4 to 1 (docs/eval.md, "eval stairs").
+pub const FACE_PUSH_RATIO: f64 = 2.0;
 
 /// Runs `trials` on every env of `env` (built with [`super::evaluation_config`] and the
 /// batch size as `num_envs`) and returns their outcomes in order. Each step the policy acts
@@ -145,6 +154,7 @@ pub fn run_trials_filmed(
                         steps: 0,
                         contact: vec![Vec::new(); feet],
                         base: Vec::new(),
+                        face_push: vec![Vec::new(); feet],
                     },
                 ));
                 if let Some((clips, list)) = film.as_mut()
@@ -196,6 +206,13 @@ pub fn run_trials_filmed(
                     .iter_mut()
                     .zip(foot_contacts(s, contact_threshold))
                 {
+                    series.push(on);
+                }
+                for (series, on) in record.face_push.iter_mut().zip(foot_stumbles(
+                    s,
+                    contact_threshold,
+                    FACE_PUSH_RATIO,
+                )) {
                     series.push(on);
                 }
                 record.base.push(s.base_pos);

@@ -196,6 +196,26 @@ pub fn run(args: StairsArgs) -> anyhow::Result<ExitCode> {
                 c.flight.goal_x
             );
         }
+        for c in r.cells.iter().filter(|c| c.feet.is_some()) {
+            let f = c.feet.as_ref().expect("filtered");
+            let per_foot = |v: &[f64]| {
+                r.feet
+                    .iter()
+                    .zip(v)
+                    .map(|(n, x)| format!("{} {:.2}", n.trim_end_matches("_foot"), x))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            println!(
+                "  {:<4} {:>4.0} cm, feet on the stairs over all trials ({:.0} s): duty {}; \
+                 riser pushes {}",
+                c.direction.name(),
+                100.0 * c.height_m,
+                f.measured_s,
+                per_foot(&f.duty),
+                per_foot(&f.face_push)
+            );
+        }
         match &r.gait {
             Some(g) => {
                 let opt = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));

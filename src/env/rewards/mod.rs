@@ -5,4 +5,6 @@ mod input;
 mod terms;
 
 pub use input::RewardInput;
-pub use terms::{LOGGED_ONLY_WHEN_ON, REWARD_TERMS, RewardTerm, tracking_lin_vel};
+pub use terms::{
+    LOGGED_ONLY_WHEN_ON, REWARD_TERMS, RewardTerm, pushes_into_a_face, tracking_lin_vel,
+};

@@ -202,11 +202,16 @@ pub fn feet_stumble(r: &RewardInput) -> f64 {
     r.state
         .foot_force
         .iter()
-        .filter(|f| {
-            let horizontal = (sq(f[0]) + sq(f[1])).sqrt();
-            norm_sq(&f[..]) > 1.0 && horizontal > r.stumble_ratio * f[2].abs()
-        })
+        .filter(|f| pushes_into_a_face(f, r.stumble_ratio, 1.0))
         .count() as f64
+}
+
+/// Whether a foot's ground force `f` (world frame, N) is above `min_force` and its horizontal
+/// part above `ratio` times its vertical one: the foot pushes into a face steeper than the
+/// friction cone allows on flat ground, such as a stair riser.
+pub fn pushes_into_a_face(f: &[f64; 3], ratio: f64, min_force: f64) -> bool {
+    let horizontal = (sq(f[0]) + sq(f[1])).sqrt();
+    norm_sq(&f[..]) > sq(min_force) && horizontal > ratio * f[2].abs()
 }
 
 /// sum (1 - C_i) exp(-|F_i|^2 / sigma_cf): feet meant to swing carry no force.
@@ -348,6 +353,17 @@ mod tests {
 
     fn close(a: f64, b: f64) {
         assert!((a - b).abs() < 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+    }
+
+    #[test]
+    fn a_push_into_a_face_is_a_mostly_horizontal_force() {
+        // On flat ground with friction 1 the force stays inside the cone: |F_xy| <= |F_z|.
+        assert!(!pushes_into_a_face(&[30.0, 0.0, 30.0], 2.0, 1.0));
+        // Against a riser the face's normal is nearly horizontal: 70 degrees from vertical.
+        let (s, c) = 70f64.to_radians().sin_cos();
+        assert!(pushes_into_a_face(&[-40.0 * s, 0.0, 40.0 * c], 2.0, 1.0));
+        // The same direction below the force floor is no contact at all.
+        assert!(!pushes_into_a_face(&[-0.9 * s, 0.0, 0.9 * c], 2.0, 1.0));
     }
 
     #[test]
