@@ -26,7 +26,7 @@ pub fn foot_contacts(s: &RobotState, threshold: f64) -> Vec<bool> {
 /// Whether each foot pushes into a steep face such as a stair riser: its ground force above
 /// `threshold` N with a horizontal part above `ratio` times the vertical one (the criterion of
 /// the `feet_stumble` reward term, docs/rewards.md).
-pub fn foot_stumbles(s: &RobotState, threshold: f64, ratio: f64) -> Vec<bool> {
+pub fn foot_face_pushes(s: &RobotState, threshold: f64, ratio: f64) -> Vec<bool> {
     s.foot_force
         .iter()
         .map(|f| pushes_into_a_face(f, ratio, threshold))

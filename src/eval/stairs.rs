@@ -249,8 +249,9 @@ pub struct StairsCell {
     pub feet: Option<StairFeet>,
 }
 
-/// Per foot, in the report's `feet` order, over the samples with the base past the first
-/// riser: the fraction in contact and the fraction pushing into a riser
+/// Per foot, in the report's `feet` order, over the samples on the stairs (up: with the base
+/// past the first riser; down: from the start on the top landing): the fraction in contact and
+/// the fraction pushing into a riser
 /// ([`FACE_PUSH_RATIO`](super::trials::FACE_PUSH_RATIO)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StairFeet {

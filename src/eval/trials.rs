@@ -7,7 +7,7 @@ use super::clips::{ClipId, Clips};
 use super::{EvalError, Policy};
 use crate::env::VecEnv;
 
-use super::measure::{foot_contacts, foot_stumbles};
+use super::measure::{foot_contacts, foot_face_pushes};
 
 /// Where a trial succeeds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,7 +83,7 @@ pub struct TrialOutcome {
 
 /// A foot in contact whose horizontal force exceeds this many times its vertical one pushes
 /// into a steep face: on flat ground the friction cone keeps the ratio at most the friction
-/// coefficient (1 in the evaluation), while the face of a 0.10 m riser on a 0.025 m grid rises
+/// coefficient (1 on the shipped robots' ground), while the face of a 0.10 m riser on a 0.025 m grid rises
 /// at 4 to 1 (docs/eval.md, "eval stairs").
 pub const FACE_PUSH_RATIO: f64 = 2.0;
 
@@ -208,7 +208,7 @@ pub fn run_trials_filmed(
                 {
                     series.push(on);
                 }
-                for (series, on) in record.face_push.iter_mut().zip(foot_stumbles(
+                for (series, on) in record.face_push.iter_mut().zip(foot_face_pushes(
                     s,
                     contact_threshold,
                     FACE_PUSH_RATIO,
