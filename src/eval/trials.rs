@@ -83,8 +83,8 @@ pub struct TrialOutcome {
 
 /// A foot in contact whose horizontal force exceeds this many times its vertical one pushes
 /// into a steep face: on flat ground the friction cone keeps the ratio at most the friction
-/// coefficient (1 on the shipped robots' ground), while the face of a 0.10 m riser on a 0.025 m grid rises
-/// at 4 to 1 (docs/eval.md, "eval stairs").
+/// coefficient (1 on the shipped robots' ground), while the face of a 0.10 m riser on a 0.025 m
+/// grid rises at 4 to 1 (docs/eval.md, "eval stairs").
 pub const FACE_PUSH_RATIO: f64 = 2.0;
 
 /// Runs `trials` on every env of `env` (built with [`super::evaluation_config`] and the
